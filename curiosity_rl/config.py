@@ -1,0 +1,96 @@
+"""YAML experiments: loading with `extends`, strict overlays and dotted `key=value` overrides.
+
+A task file names the file it extends; every file that overlays another may only set keys that already
+exist in it, so a misspelt key is an error that names the key and the file instead of a silent no-op.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+EXPERIMENTS_DIR = Path(__file__).resolve().parents[1] / "experiments"
+
+
+class ConfigError(ValueError):
+    """A configuration file or override is malformed or names an unknown key."""
+
+
+def _read_yaml(path: Path) -> dict:
+    if not path.is_file():
+        raise ConfigError(f"config file not found: {path}")
+    with path.open() as f:
+        data = yaml.safe_load(f) or {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping, got {type(data).__name__}")
+    return data
+
+
+def strict_merge(base: dict, overlay: dict, source: str, prefix: str = "") -> dict:
+    """Return a deep copy of `base` with `overlay` written over it.
+
+    Raises:
+        ConfigError: if `overlay` names a key that `base` lacks, or replaces a section by a scalar.
+    """
+    merged = copy.deepcopy(base)
+    for key, value in overlay.items():
+        dotted = f"{prefix}{key}"
+        if key not in merged:
+            known = ", ".join(sorted(map(str, merged))) or "(none)"
+            raise ConfigError(f"{source}: unknown key '{dotted}'; keys accepted here: {known}")
+        if isinstance(merged[key], dict):
+            if not isinstance(value, dict):
+                raise ConfigError(f"{source}: '{dotted}' is a section, got {value!r}")
+            merged[key] = strict_merge(merged[key], value, source, dotted + ".")
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+def load_file(path: str | Path) -> dict:
+    """Load one experiment file, resolving its `extends` chain (relative to the file)."""
+    path = Path(path)
+    data = _read_yaml(path)
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    return strict_merge(load_file(path.parent / parent), data, str(path))
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split 'a.b.c=value' into (['a', 'b', 'c'], value) with the value parsed as YAML."""
+    if "=" not in text:
+        raise ConfigError(f"override {text!r} must look like key.subkey=value")
+    key, raw = text.split("=", 1)
+    if not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"override {text!r} has an empty key part")
+    return key.split("."), yaml.safe_load(raw)
+
+
+def apply_overrides(cfg: dict, overrides: list[str]) -> dict:
+    """Apply dotted overrides strictly; returns a new dict."""
+    for text in overrides:
+        keys, value = parse_override(text)
+        nested: Any = value
+        for key in reversed(keys):
+            nested = {key: nested}
+        cfg = strict_merge(cfg, nested, f"override {text!r}")
+    return cfg
+
+
+def task_file(task: str) -> Path:
+    return EXPERIMENTS_DIR / f"{task}.yaml"
+
+
+def load_task_config(task: str, overlays: list[str | Path] = (), overrides: list[str] = ()) -> dict:
+    """The resolved config of a task: its YAML, then overlay files, then dotted overrides."""
+    cfg = load_file(task_file(task))
+    for overlay in overlays:
+        overlay = Path(overlay)
+        if not overlay.is_absolute() and not overlay.exists():
+            overlay = EXPERIMENTS_DIR / overlay
+        cfg = strict_merge(cfg, _read_yaml(overlay), str(overlay))
+    return apply_overrides(cfg, list(overrides))

@@ -1,0 +1,424 @@
+"""The vectorised wheeled-legged robot env on `mujoco.batch.Batch`, shared by the door and package tasks.
+
+All envs live in one batch stepped on a C thread pool; everything in the step and reset paths works on
+whole (num_envs, ...) arrays. Task subclasses add their scene objects, observations, curiosity state,
+success condition and terminations through the `_task_*` hooks.
+
+Timing: joint, base and package states come from qpos/qvel (current). Other kinematic quantities (site
+and body positions of the door, wheels) and contact sensors are MuJoCo's values of the last physics
+substep, i.e. 5 ms behind, as after any mj_step: recomputing them costs ~10% throughput.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import gymnasium as gym
+import mujoco
+import mujoco.batch as mjb
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.math_utils import quat_to_mat, yaw_quat
+from curiosity_rl.envs.motor import MotorParams, motor_torque
+from curiosity_rl.envs.observations import (
+    ROBOT_OBS_DIM,
+    ROBOT_OBS_LAYOUT,
+    in_camera_frame,
+    in_fov,
+    noise_scale_vector,
+    wheel_angle_features,
+)
+from curiosity_rl.envs.randomization import check_mean_range, uniform_mean_range
+from curiosity_rl.envs.rewards import RewardManager
+from curiosity_rl.envs.scene import build_model
+
+
+class LocoManipEnv(VecEnv):
+    """Base env; use `curiosity_rl.envs.make(task, num_envs)` to build one.
+
+    Args:
+        cfg: the resolved experiment config (the env reads its `env` section).
+        device: torch device of the returned tensors (the simulation runs on the CPU).
+    """
+
+    task_kind: str = ""
+    # Observed task points subject to the FOV simulation: overridden by the tasks.
+    fov_points: tuple[str, ...] = ()
+
+    def __init__(self, cfg: dict, device: str | torch.device = "cpu"):
+        self.cfg = copy.deepcopy(cfg)
+        self.env_cfg = self.cfg["env"]
+        ecfg = self.env_cfg
+        if ecfg["task"]["kind"] != self.task_kind:
+            raise ValueError(f"{type(self).__name__} runs task kind {self.task_kind!r}, "
+                             f"config says {ecfg['task']['kind']!r}")
+        self.device = torch.device(device)
+        self.num_envs = int(ecfg["num_envs"])
+        if self.num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {self.num_envs}")
+        self.num_actions = C.NUM_ACTIONS
+        self.rng = np.random.default_rng(int(ecfg["seed"]))
+        self._validate_randomization(ecfg["randomization"])
+
+        sim = ecfg["sim"]
+        self.decimation = int(sim["decimation"])
+        if self.decimation < 1:
+            raise ValueError(f"sim.decimation must be >= 1, got {self.decimation}")
+        self.model = build_model(self.task_kind, sim=sim, **self._task_model_kwargs())
+        self.step_dt = self.model.opt.timestep * self.decimation
+        self.max_episode_length = int(round(ecfg["episode_length_s"] / self.step_dt))
+        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
+
+        self._setup_robot(ecfg["control"])
+        self.batch = mjb.Batch(self.model, self.num_envs, nthread=int(sim["nthread"]))
+        self._bind()
+        self._task_setup()
+
+        obs_cfg = ecfg["observations"]
+        self.fov_enabled = bool(obs_cfg["fov_enabled"])
+        self.fov_half_angle = np.deg2rad(float(obs_cfg["fov_half_angle_deg"]))
+        self.distance_clip = float(obs_cfg["distance_clip"])
+        noise = ecfg["noise"]
+        self.noise_enabled = bool(noise["enabled"])
+        self.noise_scale = noise_scale_vector(
+            list(ROBOT_OBS_LAYOUT) + [("object_pos", 3)] * self.num_task_points, noise)
+
+        rcfg = ecfg["rewards"]
+        params = {k: v for k, v in rcfg.items() if k != "weights"}
+        params.update(self._task_reward_params())
+        self.rewards = RewardManager(rcfg["weights"], self.task_kind, params, self.step_dt, self.num_envs)
+        self._standing_cos = np.cos(np.deg2rad(float(rcfg["standing_fraction_upright_deg"])))
+        self._standing_height = float(rcfg["standing_fraction_height"])
+
+        self.actions = np.zeros((self.num_envs, self.num_actions))
+        self.prev_actions = np.zeros_like(self.actions)
+        self._prev_joint_vel = np.zeros((self.num_envs, self.num_actions))
+        self.torques = np.zeros_like(self.actions)
+        self.instability_count = 0
+
+        self.single_action_space = gym.spaces.Box(-self.action_clip, self.action_clip, (self.num_actions,), np.float32)
+        self.reset()
+        self.single_observation_space = gym.spaces.Dict({
+            group: gym.spaces.Box(-np.inf, np.inf, (value.shape[-1],), np.float32)
+            for group, value in self._obs.items()
+        })
+
+    # ------------------------------------------------------------------ set-up
+    @staticmethod
+    def _validate_randomization(rand: dict) -> None:
+        for name in ("friction", "base_xy", "base_yaw", "joint_deviation", "added_base_mass", "package_mass",
+                     "handle_height"):
+            check_mean_range(name, rand[name])
+        for name in ("door_tau_const", "door_stiffness", "door_damping"):
+            check_mean_range(name, rand[name], vector_len=2)
+
+    def _setup_robot(self, control: dict) -> None:
+        m = self.model
+        self.action_clip = float(control["action_clip"])
+        self.leg_action_scale = float(control["leg_action_scale"])
+        self.wheel_action_scale = float(control["wheel_action_scale"])
+        self.motor = MotorParams.from_config(control, C.NUM_LEG_JOINTS, len(C.WHEEL_JOINTS))
+        # Actuator order must match ACTUATED_JOINTS: the motors are declared in that order in the MJCF.
+        act_joints = [m.joint(int(m.actuator_trnid[i, 0])).name for i in range(m.nu)]
+        if tuple(act_joints) != C.ACTUATED_JOINTS:
+            raise RuntimeError(f"actuator order {act_joints} differs from {C.ACTUATED_JOINTS}")
+        m.actuator_ctrlrange[:] = np.stack([-self.motor.torque_limit, self.motor.torque_limit], axis=-1)
+        self.act_qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
+        self.act_dadr = np.array([m.jnt_dofadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
+        self.act_range = np.array([m.jnt_range[m.joint(j).id] for j in C.ACTUATED_JOINTS])
+        self.act_limited = np.array([bool(m.jnt_limited[m.joint(j).id]) for j in C.ACTUATED_JOINTS])
+        defaults = control["default_joint_pos"]
+        missing = sorted(set(C.LEG_JOINTS) - set(defaults))
+        extra = sorted(set(defaults) - set(C.LEG_JOINTS))
+        if missing or extra:
+            raise ValueError(f"control.default_joint_pos: missing joints {missing}, unknown joints {extra}; "
+                             f"expected exactly {list(C.LEG_JOINTS)}")
+        self.default_joint_pos = np.array([float(defaults[j]) for j in C.LEG_JOINTS] + [0.0] * 4)
+        self.base_qadr = m.jnt_qposadr[m.joint(C.BASE_FREE_JOINT).id]
+        self.base_dadr = m.jnt_dofadr[m.joint(C.BASE_FREE_JOINT).id]
+        self.base_id = m.body(C.BASE_BODY).id
+        self.base_mass = float(m.body_mass[self.base_id])
+        self.wheel_ids = np.array([m.body(b).id for b in C.WHEEL_BODIES])
+        self.front_wheel_ids = np.array([m.body(b).id for b in C.FRONT_WHEEL_BODIES])
+        self.front_wheel_qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in C.FRONT_WHEEL_JOINTS])
+        self.shoulder_idx = np.array([C.ACTUATED_JOINTS.index(f"{leg}_HAA") for leg in C.LEGS])
+        self.knee_idx = np.array([C.ACTUATED_JOINTS.index(f"{leg}_KFE") for leg in C.LEGS])
+        cam = m.site(C.CAMERA_SITE)
+        if int(cam.bodyid[0]) != self.base_id:
+            raise RuntimeError("the camera site must be on the base")
+        self.cam_local_pos = np.array(cam.pos)
+        cam_local_mat = np.zeros(9)
+        mujoco.mju_quat2Mat(cam_local_mat, np.array(cam.quat))
+        self.cam_local_mat = cam_local_mat.reshape(3, 3)
+        sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
+        self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
+        self._sensor_adr = sensor_adr
+
+    def _bind(self) -> None:
+        b = self.batch
+        self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
+        self.qfrc_applied, self.eq_active, self.time = b.bind("qfrc_applied"), b.bind("eq_active"), b.bind("time")
+        self.xpos, self.site_xpos, self.sensordata = b.bind("xpos"), b.bind("site_xpos"), b.bind("sensordata")
+        self.geom_friction = b.expand("geom_friction")
+        self.body_mass = b.expand("body_mass")
+
+    # ------------------------------------------------------------------ VecEnv API
+    @property
+    def unwrapped(self) -> "LocoManipEnv":
+        return self
+
+    def get_observations(self) -> TensorDict:
+        return self._obs
+
+    def reset(self) -> TensorDict:
+        """Reset every env; returns the observations."""
+        self._reset_envs(np.arange(self.num_envs))
+        self._obs = self._compute_observations()
+        return self._obs
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        """Advance all envs by one policy step (decimation physics substeps).
+
+        Args:
+            actions: (num_envs, 16) in [-action_clip, action_clip]; values beyond are clipped.
+
+        Returns:
+            observations, rewards (num_envs,), dones (num_envs,), extras with "time_outs" and "log".
+        """
+        actions = self._validate_actions(actions)
+        self.prev_actions[:] = self.actions
+        self.actions[:] = np.clip(actions, -self.action_clip, self.action_clip)
+        pos_target = self.default_joint_pos.copy() + np.zeros((self.num_envs, 1))
+        pos_target[:, : C.NUM_LEG_JOINTS] += self.leg_action_scale * self.actions[:, : C.NUM_LEG_JOINTS]
+        vel_target = np.zeros_like(pos_target)
+        vel_target[:, C.NUM_LEG_JOINTS:] = self.wheel_action_scale * self.actions[:, C.NUM_LEG_JOINTS:]
+
+        failed = np.zeros(self.num_envs, dtype=bool)
+        expected_time = self.time + self.step_dt
+        for _ in range(self.decimation):
+            self.torques = motor_torque(pos_target, vel_target, self.qpos[:, self.act_qadr],
+                                        self.qvel[:, self.act_dadr], self.motor)
+            self.ctrl[:] = self.torques
+            try:
+                self.batch.step()
+            except mjb.SimulationError as err:
+                failed[np.asarray(err.ids)] = True
+            self._task_after_substep()
+
+        unstable = (failed | ~np.isfinite(self.qpos).all(axis=1) | ~np.isfinite(self.qvel).all(axis=1)
+                    | (self.time < expected_time - 0.5 * self.model.opt.timestep))
+        state = self._step_state()
+        rewards = self.rewards.compute(state)
+        rewards[unstable] = 0.0
+
+        self.episode_length_buf += 1
+        time_outs = (self.episode_length_buf >= self.max_episode_length).cpu().numpy()
+        terminations = self._terminations(state)
+        terminated = np.logical_or.reduce(list(terminations.values())) | unstable
+        dones = terminated | time_outs
+        log = self._step_log(state, unstable)
+        done_ids = np.flatnonzero(dones)
+        if done_ids.size:
+            log.update(self._episode_log(done_ids, state, terminations, time_outs, unstable))
+            self._reset_envs(done_ids)
+        self._obs = self._compute_observations()
+        extras = {"time_outs": torch.from_numpy(time_outs & ~terminated).to(self.device), "log": log}
+        return (self._obs, torch.from_numpy(rewards.astype(np.float32)).to(self.device),
+                torch.from_numpy(dones).to(self.device, torch.long), extras)
+
+    def _validate_actions(self, actions: torch.Tensor) -> np.ndarray:
+        actions = torch.as_tensor(actions)
+        if tuple(actions.shape) != (self.num_envs, self.num_actions):
+            raise ValueError(f"actions must have shape ({self.num_envs}, {self.num_actions}), "
+                             f"got {tuple(actions.shape)}")
+        array = actions.detach().cpu().double().numpy()
+        bad = ~np.isfinite(array).all(axis=1)
+        if bad.any():
+            raise ValueError(f"actions contain NaN or inf in envs {np.flatnonzero(bad).tolist()}")
+        return array
+
+    # ------------------------------------------------------------------ state, rewards, terminations
+    def _base_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 3) base positions and (N, 3, 3) orientations from the current qpos."""
+        q = self.qpos[:, self.base_qadr: self.base_qadr + 7]
+        return q[:, :3], quat_to_mat(q[:, 3:7] / np.linalg.norm(q[:, 3:7], axis=1, keepdims=True))
+
+    def _camera_frames(self, base_pos: np.ndarray, base_mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 3) camera positions and (N, 3, 3) orientations, from the base pose."""
+        return base_pos + base_mat @ self.cam_local_pos, base_mat @ self.cam_local_mat
+
+    def _step_state(self) -> dict:
+        """Everything the reward terms, terminations and logs read, for the current step."""
+        base_pos, base_mat = self._base_frames()
+        joint_pos = self.qpos[:, self.act_qadr]
+        joint_vel = self.qvel[:, self.act_dadr]
+        state = {
+            "base_pos": base_pos,
+            "base_mat": base_mat,
+            "base_height": base_pos[:, 2].copy(),
+            "base_x_up": base_mat[:, 2, 0].copy(),
+            "q_shoulders": joint_pos[:, self.shoulder_idx],
+            "q_knees": joint_pos[:, self.knee_idx],
+            "torque": self.torques.copy(),
+            "joint_vel": joint_vel,
+            "joint_acc": (joint_vel - self._prev_joint_vel) / self.step_dt,
+            "action": self.actions,
+            "prev_action": self.prev_actions,
+            "robot_contacts": self.sensordata[:, self.collision_sensor_adr] > 0,
+        }
+        self._prev_joint_vel = joint_vel
+        cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
+        state["cam_pos"], state["cam_mat"] = cam_pos, cam_mat
+        self._task_state(state)
+        return state
+
+    def _terminations(self, state: dict) -> dict:
+        tcfg = self.env_cfg["terminations"]
+        terms = {"base_low": state["base_height"] < float(tcfg["base_height_min"])}
+        if tcfg["collision"]:
+            terms["collision"] = state["robot_contacts"].any(axis=1)
+        terms.update(self._task_terminations(state))
+        return terms
+
+    def _standing(self, state: dict) -> np.ndarray:
+        """Biped stance: base x-axis near vertical, base high, nothing but the wheels touching."""
+        return ((state["base_x_up"] > self._standing_cos) & (state["base_height"] > self._standing_height)
+                & ~state["robot_contacts"].any(axis=1))
+
+    def _step_log(self, state: dict, unstable: np.ndarray) -> dict:
+        self.instability_count += int(unstable.sum())
+        log = {
+            "Metrics/standing_fraction": float(self._standing(state).mean()),
+            "Metrics/sim_instabilities": float(unstable.sum()),
+        }
+        log.update(self._task_step_log(state))
+        return log
+
+    def _episode_log(self, ids: np.ndarray, state: dict, terminations: dict, time_outs: np.ndarray,
+                     unstable: np.ndarray) -> dict:
+        episode_s = self.env_cfg["episode_length_s"]
+        log = self.rewards.pop_episode_sums(ids, episode_s)
+        log["Metrics/success_rate"] = float(self._task_success(state)[ids].mean())
+        for name, flags in terminations.items():
+            log[f"Episode_Termination/{name}"] = float(flags[ids].mean())
+        log["Episode_Termination/time_out"] = float(time_outs[ids].mean())
+        log["Episode_Termination/instability"] = float(unstable[ids].mean())
+        return log
+
+    # ------------------------------------------------------------------ observations
+    def _compute_observations(self) -> TensorDict:
+        base_pos, base_mat = self._base_frames()
+        cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
+        lin_vel = np.einsum("nji,nj->ni", base_mat, self.qvel[:, self.base_dadr: self.base_dadr + 3])
+        ang_vel = self.qvel[:, self.base_dadr + 3: self.base_dadr + 6]  # free-joint angular velocity is local
+        gravity = -base_mat[:, 2, :]  # world -z in the base frame
+        joint_pos = self.qpos[:, self.act_qadr] - self.default_joint_pos
+        hooks = wheel_angle_features(self.qpos[:, self.front_wheel_qadr])
+        robot = np.concatenate([lin_vel, ang_vel, gravity, joint_pos[:, : C.NUM_LEG_JOINTS], hooks,
+                                self.qvel[:, self.act_dadr], self.actions], axis=1)
+        points = self._task_points(cam_pos, cam_mat)  # name -> (N, 3) camera-frame positions
+        clean = np.concatenate([robot] + list(points.values()), axis=1)
+        policy = clean
+        if self.noise_enabled:
+            policy = clean + self.rng.uniform(-1.0, 1.0, clean.shape) * self.noise_scale
+        visible = {name: np.ones(self.num_envs, dtype=bool) for name in points}
+        if self.fov_enabled:
+            offset = ROBOT_OBS_DIM
+            for name, rel in points.items():
+                if name in self.fov_points:
+                    visible[name] = in_fov(rel, self.fov_half_angle)
+                    policy[~visible[name], offset: offset + 3] = 0.0
+                offset += 3
+        self.visible = visible
+        critic = np.concatenate([clean, self._task_privileged(base_pos, visible)], axis=1)
+        rnd = self._task_rnd_state(cam_pos)
+        return TensorDict({
+            "policy": self._to_torch(policy),
+            "critic": self._to_torch(critic),
+            "rnd_state": self._to_torch(rnd),
+        }, batch_size=[self.num_envs], device=self.device)
+
+    def _to_torch(self, array: np.ndarray) -> torch.Tensor:
+        return torch.from_numpy(np.ascontiguousarray(array, dtype=np.float32)).to(self.device)
+
+    # ------------------------------------------------------------------ reset and randomisation
+    def _reset_envs(self, ids: np.ndarray) -> None:
+        """Reset the given envs to a freshly randomised initial state (Table 3)."""
+        n = ids.size
+        rand = self.env_cfg["randomization"]
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        # Model fields: global friction, added base mass; the task adds its own.
+        self.geom_friction[ids, :, 0] = uniform_mean_range(self.rng, rand["friction"], n)[:, None]
+        self.body_mass[ids, self.base_id] = self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n)
+        self._task_randomize_model(ids)
+        self.batch.set_const(ids)
+
+        qpos = self.qpos[ids]
+        qpos[:, self.base_qadr: self.base_qadr + 2] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
+        qpos[:, self.base_qadr + 3: self.base_qadr + 7] = yaw_quat(uniform_mean_range(self.rng, rand["base_yaw"], n))
+        joints = self.default_joint_pos + uniform_mean_range(self.rng, rand["joint_deviation"], (n, self.num_actions))
+        joints = np.where(self.act_limited, np.clip(joints, self.act_range[:, 0], self.act_range[:, 1]), joints)
+        qpos[:, self.act_qadr] = joints
+        self._task_reset_state(ids, qpos)
+        self.qpos[ids] = qpos
+        self.qvel[ids] = 0.0
+        self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_POS)
+        # Lower the robot until its lowest wheel is `clearance` above the floor.
+        lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
+        self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
+        self.batch.forward(ids)
+
+        self.actions[ids] = 0.0
+        self.prev_actions[ids] = 0.0
+        self._prev_joint_vel[ids] = 0.0
+        self.episode_length_buf[torch.from_numpy(ids).to(self.device)] = 0
+        self._task_after_reset(ids)
+
+    # ------------------------------------------------------------------ task hooks
+    num_task_points: int = 0
+
+    def _task_model_kwargs(self) -> dict:
+        return {}
+
+    def _task_setup(self) -> None:
+        pass
+
+    def _task_reward_params(self) -> dict:
+        return {}
+
+    def _task_randomize_model(self, ids: np.ndarray) -> None:
+        pass
+
+    def _task_reset_state(self, ids: np.ndarray, qpos: np.ndarray) -> None:
+        pass
+
+    def _task_after_reset(self, ids: np.ndarray) -> None:
+        pass
+
+    def _task_after_substep(self) -> None:
+        pass
+
+    def _task_state(self, state: dict) -> None:
+        raise NotImplementedError
+
+    def _task_points(self, cam_pos: np.ndarray, cam_mat: np.ndarray) -> dict:
+        raise NotImplementedError
+
+    def _task_privileged(self, base_pos: np.ndarray, visible: dict) -> np.ndarray:
+        raise NotImplementedError
+
+    def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def _task_success(self, state: dict) -> np.ndarray:
+        raise NotImplementedError
+
+    def _task_terminations(self, state: dict) -> dict:
+        return {}
+
+    def _task_step_log(self, state: dict) -> dict:
+        return {}

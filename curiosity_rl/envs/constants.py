@@ -1,0 +1,70 @@
+"""Names and paths of the robot and the scenes: the one place that spells MJCF names."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+RESOURCES = Path(__file__).resolve().parents[2] / "resources"
+ROBOT_XML = RESOURCES / "robots" / "wheeled_quadruped.xml"
+SCENE_XML = {"door": RESOURCES / "scenes" / "door.xml", "package": RESOURCES / "scenes" / "package.xml"}
+
+LEGS = ("LF", "RF", "LH", "RH")
+FRONT_LEGS = ("LF", "RF")
+LEG_JOINT_KINDS = ("HAA", "HFE", "KFE")
+
+# Actuated joints in actuator order: 12 leg joints (leg-major), then the 4 wheels.
+LEG_JOINTS = tuple(f"{leg}_{kind}" for leg in LEGS for kind in LEG_JOINT_KINDS)
+WHEEL_JOINTS = tuple(f"{leg}_WHEEL_joint" for leg in LEGS)
+ACTUATED_JOINTS = LEG_JOINTS + WHEEL_JOINTS
+NUM_LEG_JOINTS = len(LEG_JOINTS)
+NUM_ACTIONS = len(ACTUATED_JOINTS)
+
+BASE_BODY = "base"
+BASE_FREE_JOINT = "base_free"
+WHEEL_BODIES = tuple(f"{leg}_WHEEL" for leg in LEGS)
+FRONT_WHEEL_BODIES = tuple(f"{leg}_WHEEL" for leg in FRONT_LEGS)
+FRONT_WHEEL_JOINTS = tuple(f"{leg}_WHEEL_joint" for leg in FRONT_LEGS)
+# Bodies whose contact with anything ends an episode (A.1 "robot in collision"): all but the wheels.
+COLLISION_BODIES = (BASE_BODY,) + tuple(f"{leg}_{part}" for leg in LEGS for part in ("HIP", "THIGH", "SHANK"))
+CAMERA = "head_camera"
+CAMERA_SITE = "camera"
+WHEEL_RADIUS = 0.1
+
+
+def contact_sensor(body: str) -> str:
+    """Name of the contact sensor that counts contacts of one robot body."""
+    return f"contact_{body}"
+
+
+# Hooks for the pull door: an L-shaped bar on the outer face of each front wheel (fromto in the wheel frame,
+# y mirrored for the right wheel). Radius, mass and segments in metres / kg.
+HOOK_RADIUS = 0.012
+HOOK_SEGMENTS = (((0.0, 0.035, 0.0), (0.0, 0.035, 0.15), 0.15), ((0.0, 0.035, 0.15), (-0.05, 0.035, 0.15), 0.05))
+
+
+def hook_geoms(leg: str) -> tuple[str, ...]:
+    """Geom names of one front wheel's hook."""
+    return tuple(f"{leg}_hook_{i}" for i in range(len(HOOK_SEGMENTS)))
+
+
+# Door scene.
+DOOR_BODY = "door"
+DOOR_HINGE = "door_hinge"
+DOOR_HANDLE_BODY = "door_handle"
+DOOR_HANDLE = "door_handle_joint"
+DOOR_LATCH = "door_latch"
+HANDLE_MARKER_SITE = "handle_marker"
+
+# Package scene.
+PACKAGE_BODY = "package"
+PACKAGE_FREE_JOINT = "package_free"
+PACKAGE_SITE = "package_site"
+PACKAGE_LEFT_SITE = "package_left"
+PACKAGE_RIGHT_SITE = "package_right"
+TABLE_BODY = "table"
+TABLE_SITE = "table_site"
+BIN_BODY = "bin"
+BIN_SITE = "bin_site"
+PACKAGE_TABLE_SENSOR = "package_table"
+PACKAGE_WHEEL_SENSORS = tuple(f"package_{leg}_wheel" for leg in FRONT_LEGS)
+ROBOT_TABLE_FORCE_SENSOR = "robot_table_force"

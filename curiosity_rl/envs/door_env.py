@@ -1,0 +1,112 @@
+"""Push and pull door tasks (paper 3.1-3.3, A.1 "Door Model", Fig. 7).
+
+The door is latched (an equality constraint holds the hinge at 0) until the handle is pressed beyond
+`unlock_threshold` once; it then stays unlocked for the rest of the episode. Hinge and handle receive
+eq. (4), tau = tau_const + k q + d q_dot, opposing opening: k and d as MuJoCo joint stiffness (spring
+reference 0) and damping, evaluated implicitly at every substep, and tau_const as a constant applied
+generalised force.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.base_env import LocoManipEnv
+from curiosity_rl.envs.observations import in_camera_frame
+from curiosity_rl.envs.randomization import uniform_mean_range
+
+
+class DoorEnv(LocoManipEnv):
+    """Open a door: +1 per second while 1.5 < q_hinge < 2.1 (eq. 2)."""
+
+    task_kind = "door"
+    num_task_points = 2  # handle, initial handle
+    fov_points = ("handle",)
+
+    def _task_model_kwargs(self) -> dict:
+        door = self.env_cfg["task"]["door"]
+        return {"hooks": bool(door["hooks"]), "door_opens": door["opens"]}
+
+    def _task_setup(self) -> None:
+        m = self.model
+        door = self.env_cfg["task"]["door"]
+        self.success_range = tuple(float(v) for v in door["success_range"])
+        self.unlock_threshold = float(door["unlock_threshold"])
+        hinge, handle = m.joint(C.DOOR_HINGE), m.joint(C.DOOR_HANDLE)
+        self.door_jnt = np.array([hinge.id, handle.id])
+        self.door_qadr = m.jnt_qposadr[self.door_jnt]
+        self.door_dadr = m.jnt_dofadr[self.door_jnt]
+        if not 0.0 < self.unlock_threshold < float(handle.range[1]):
+            raise ValueError(f"task.door.unlock_threshold must lie in (0, {float(handle.range[1])}) rad, "
+                             f"the handle's range; got {self.unlock_threshold}")
+        self.latch_id = m.equality(C.DOOR_LATCH).id
+        self.handle_body = m.body(C.DOOR_HANDLE_BODY).id
+        self.marker_site = m.site(C.HANDLE_MARKER_SITE).id
+        self.jnt_stiffness = self.batch.expand("jnt_stiffness")
+        self.dof_damping = self.batch.expand("dof_damping")
+        self.body_pos = self.batch.expand("body_pos")
+        self.unlocked = np.zeros(self.num_envs, dtype=bool)
+        self.initial_marker = np.zeros((self.num_envs, 3))
+
+    def _task_reward_params(self) -> dict:
+        return {"success_range": self.success_range, "unlock_threshold": self.unlock_threshold}
+
+    def _task_randomize_model(self, ids: np.ndarray) -> None:
+        rand = self.env_cfg["randomization"]
+        n = ids.size
+        self.jnt_stiffness[ids[:, None], self.door_jnt] = uniform_mean_range(self.rng, rand["door_stiffness"], n)
+        self.dof_damping[ids[:, None], self.door_dadr] = uniform_mean_range(self.rng, rand["door_damping"], n)
+        self.body_pos[ids, self.handle_body, 2] = uniform_mean_range(self.rng, rand["handle_height"], n)
+        self._tau_const = uniform_mean_range(self.rng, rand["door_tau_const"], n)
+
+    def _task_reset_state(self, ids: np.ndarray, qpos: np.ndarray) -> None:
+        qpos[:, self.door_qadr] = 0.0
+        # Constant torque offset of eq. (4), opposing opening (positive joint angles open).
+        self.qfrc_applied[ids[:, None], self.door_dadr] = -self._tau_const
+        self.unlocked[ids] = False
+        self.eq_active[ids, self.latch_id] = 1.0
+
+    def _task_after_reset(self, ids: np.ndarray) -> None:
+        # The handle marker's world position at reset: a static point the robot keeps localising (A.1).
+        self.initial_marker[ids] = self.site_xpos[ids, self.marker_site]
+
+    def _task_after_substep(self) -> None:
+        self.unlocked |= self.qpos[:, self.door_qadr[1]] > self.unlock_threshold
+        self.eq_active[:, self.latch_id] = np.where(self.unlocked, 0.0, 1.0)
+
+    def _task_state(self, state: dict) -> None:
+        marker = self.site_xpos[:, self.marker_site]
+        state["q_hinge"] = self.qpos[:, self.door_qadr[0]].copy()
+        state["q_handle"] = self.qpos[:, self.door_qadr[1]].copy()
+        state["marker_pos"] = marker
+        wheels = self.xpos[:, self.front_wheel_ids]
+        state["wheel_handle_dist"] = np.linalg.norm(wheels - marker[:, None, :], axis=-1).min(axis=1)
+
+    def _task_points(self, cam_pos: np.ndarray, cam_mat: np.ndarray) -> dict:
+        return {
+            "handle": in_camera_frame(cam_pos, cam_mat, self.site_xpos[:, self.marker_site]),
+            "handle_initial": in_camera_frame(cam_pos, cam_mat, self.initial_marker),
+        }
+
+    def _task_privileged(self, base_pos: np.ndarray, visible: dict) -> np.ndarray:
+        return np.concatenate([
+            base_pos[:, 2:3],
+            self.qpos[:, self.door_qadr],
+            self.qvel[:, self.door_dadr],
+            self.unlocked[:, None].astype(float),
+            visible["handle"][:, None].astype(float),
+        ], axis=1)
+
+    def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
+        dist = np.linalg.norm(self.site_xpos[:, self.marker_site] - cam_pos, axis=1)
+        return np.concatenate([self.qpos[:, self.door_qadr], self.qvel[:, self.door_dadr],
+                               np.minimum(dist, self.distance_clip)[:, None]], axis=1)
+
+    def _task_success(self, state: dict) -> np.ndarray:
+        lo, hi = self.success_range
+        return (state["q_hinge"] > lo) & (state["q_hinge"] < hi)
+
+    def _task_step_log(self, state: dict) -> dict:
+        return {"Metrics/door_unlocked": float(self.unlocked.mean()),
+                "Metrics/marker_visible": float(self.visible["handle"].mean())}

@@ -1,0 +1,94 @@
+"""Package task (paper 3.4): move the package from the table into the bin; +1 per second while the
+package is in or above the bin (eq. 3)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.base_env import LocoManipEnv
+from curiosity_rl.envs.observations import in_camera_frame
+from curiosity_rl.envs.randomization import uniform_mean_range
+
+
+class PackageEnv(LocoManipEnv):
+    """Grab, move and drop a package into a bin."""
+
+    task_kind = "package"
+    num_task_points = 3  # package, table, bin
+    fov_points = ("package", "table", "bin")  # masked only if observations.fov_enabled (off in the paper)
+
+    def _task_setup(self) -> None:
+        m = self.model
+        pcfg = self.env_cfg["task"]["package"]
+        self.bin_height = float(pcfg["bin_height"])
+        self.near_bin_margin = float(pcfg["near_bin_margin"])
+        self.package_id = m.body(C.PACKAGE_BODY).id
+        self.package_qadr = m.jnt_qposadr[m.joint(C.PACKAGE_FREE_JOINT).id]
+        self.package_dadr = m.jnt_dofadr[m.joint(C.PACKAGE_FREE_JOINT).id]
+        self.package_qpos0 = np.array(m.qpos0[self.package_qadr: self.package_qadr + 7])
+        self.package_mass_nominal = float(m.body_mass[self.package_id])
+        self.sites = {name: m.site(name).id for name in (C.PACKAGE_SITE, C.PACKAGE_LEFT_SITE, C.PACKAGE_RIGHT_SITE,
+                                                          C.TABLE_SITE, C.BIN_SITE)}
+        # Inner half-size of the bin: its floor's half-size less the wall thickness.
+        floor, wall = m.geom("bin_floor"), m.geom("bin_wall_front")
+        self.bin_inner_half = float(floor.size[0] - 2 * wall.size[0])
+        self.support_adr = np.array([self._sensor_adr[C.PACKAGE_TABLE_SENSOR]]
+                                    + [self._sensor_adr[s] for s in C.PACKAGE_WHEEL_SENSORS])
+        adr = self._sensor_adr[C.ROBOT_TABLE_FORCE_SENSOR]
+        self.table_force_adr = np.arange(adr, adr + 3)
+
+    def _task_randomize_model(self, ids: np.ndarray) -> None:
+        self.body_mass[ids, self.package_id] = uniform_mean_range(
+            self.rng, self.env_cfg["randomization"]["package_mass"], ids.size)
+
+    def _task_reset_state(self, ids: np.ndarray, qpos: np.ndarray) -> None:
+        qpos[:, self.package_qadr: self.package_qadr + 7] = self.package_qpos0
+
+    def _bin_offsets(self, package_pos: np.ndarray) -> np.ndarray:
+        return package_pos - self.site_xpos[:, self.sites[C.BIN_SITE]]
+
+    def _task_state(self, state: dict) -> None:
+        package = self.qpos[:, self.package_qadr: self.package_qadr + 3].copy()
+        offset = self._bin_offsets(package)
+        horizontal = np.abs(offset[:, :2]).max(axis=1)
+        state["package_pos"] = package
+        state["package_vel"] = self.qvel[:, self.package_dadr: self.package_dadr + 3].copy()
+        state["package_in_bin"] = (horizontal < self.bin_inner_half) & (offset[:, 2] > 0) & (offset[:, 2] < self.bin_height)
+        state["package_near_bin"] = horizontal < self.bin_inner_half + self.near_bin_margin
+        state["package_supported"] = (self.sensordata[:, self.support_adr] > 0).any(axis=1)
+        state["table_force"] = self.sensordata[:, self.table_force_adr].copy()
+        wheels = self.xpos[:, self.front_wheel_ids]  # LF, RF
+        state["left_wheel_package_dist"] = np.linalg.norm(wheels[:, 0] - self.site_xpos[:, self.sites[C.PACKAGE_LEFT_SITE]], axis=1)
+        state["right_wheel_package_dist"] = np.linalg.norm(wheels[:, 1] - self.site_xpos[:, self.sites[C.PACKAGE_RIGHT_SITE]], axis=1)
+        state["package_bin_dist"] = np.linalg.norm(offset, axis=1)
+
+    def _task_points(self, cam_pos: np.ndarray, cam_mat: np.ndarray) -> dict:
+        package = self.qpos[:, self.package_qadr: self.package_qadr + 3]
+        return {
+            "package": in_camera_frame(cam_pos, cam_mat, package),
+            "table": in_camera_frame(cam_pos, cam_mat, self.site_xpos[:, self.sites[C.TABLE_SITE]]),
+            "bin": in_camera_frame(cam_pos, cam_mat, self.site_xpos[:, self.sites[C.BIN_SITE]]),
+        }
+
+    def _task_privileged(self, base_pos: np.ndarray, visible: dict) -> np.ndarray:
+        contacts = (self.sensordata[:, self.support_adr] > 0).astype(float)
+        return np.concatenate([base_pos[:, 2:3], self.qvel[:, self.package_dadr: self.package_dadr + 3], contacts],
+                              axis=1)
+
+    def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
+        package = self.qpos[:, self.package_qadr: self.package_qadr + 3]
+        d_pb = np.linalg.norm(self._bin_offsets(package), axis=1)
+        d_cp = np.linalg.norm(package - cam_pos, axis=1)
+        return np.concatenate([self.qvel[:, self.package_dadr: self.package_dadr + 3],
+                               np.minimum(d_pb, self.distance_clip)[:, None],
+                               np.minimum(d_cp, self.distance_clip)[:, None]], axis=1)
+
+    def _task_success(self, state: dict) -> np.ndarray:
+        return state["package_in_bin"]
+
+    def _task_terminations(self, state: dict) -> dict:
+        if not self.env_cfg["terminations"]["package_unsupported"]:
+            return {}
+        # A.1: the package must touch the table or a front wheel, except close to the bin.
+        return {"package_unsupported": ~state["package_supported"] & ~state["package_near_bin"]}

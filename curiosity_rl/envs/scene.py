@@ -1,0 +1,71 @@
+"""Compose a task's MjModel: scene MJCF + robot MJCF (+ hooks), with the physics settings of the YAML."""
+
+from __future__ import annotations
+
+import mujoco
+
+from curiosity_rl.envs import constants as C
+
+_SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
+_CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+
+
+def _add_hooks(spec: mujoco.MjSpec) -> None:
+    for leg in C.FRONT_LEGS:
+        side = 1.0 if leg.startswith("L") else -1.0
+        wheel = spec.body(f"{leg}_WHEEL")
+        for name, (start, end, mass) in zip(C.hook_geoms(leg), C.HOOK_SEGMENTS):
+            wheel.add_geom(
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[C.HOOK_RADIUS, 0, 0],
+                fromto=[start[0], side * start[1], start[2], end[0], side * end[1], end[2]],
+                mass=mass,
+                contype=1,
+                conaffinity=1,
+                friction=[0.75, 0.005, 0.0001],
+                rgba=[0.2, 0.5, 0.9, 1.0],
+            )
+
+
+def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", sim: dict | None = None) -> mujoco.MjModel:
+    """Compile the model of one task.
+
+    Args:
+        scene: "door" or "package".
+        hooks: add the hooks to the front wheels (pull door).
+        door_opens: "push" (away from the robot) or "pull" (towards it); door scene only.
+        sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, cone, impratio.
+
+    Returns:
+        The compiled model with the robot attached at the world origin.
+    """
+    if scene not in C.SCENE_XML:
+        raise ValueError(f"unknown scene {scene!r}; known scenes: {sorted(C.SCENE_XML)}")
+    # The scene MJCF includes the robot MJCF, so robot names stay unprefixed.
+    spec = mujoco.MjSpec.from_file(str(C.SCENE_XML[scene]))
+    if hooks:
+        _add_hooks(spec)
+    if scene == "door":
+        if door_opens not in ("push", "pull"):
+            raise ValueError(f"door_opens must be 'push' or 'pull', got {door_opens!r}")
+        if door_opens == "pull":
+            # A positive hinge angle then swings the free edge towards the robot (-x).
+            spec.joint(C.DOOR_HINGE).axis = [0.0, 0.0, 1.0]
+    model = spec.compile()
+    if sim:
+        apply_sim_options(model, sim)
+    return model
+
+
+def apply_sim_options(model: mujoco.MjModel, sim: dict) -> None:
+    """Write the YAML's solver settings into the model's options."""
+    model.opt.timestep = float(sim["timestep"])
+    model.opt.iterations = int(sim["iterations"])
+    model.opt.ls_iterations = int(sim["ls_iterations"])
+    model.opt.impratio = float(sim["impratio"])
+    for key, table in (("solver", _SOLVERS), ("cone", _CONES)):
+        if sim[key] not in table:
+            raise ValueError(f"sim.{key} must be one of {sorted(table)}, got {sim[key]!r}")
+    model.opt.solver = _SOLVERS[sim["solver"]]
+    model.opt.cone = _CONES[sim["cone"]]

@@ -1,0 +1,106 @@
+# Shared experiment settings. Task files (push_door.yaml, pull_door.yaml, package.yaml) extend this file
+# and may only set keys that exist here. Paper references: ../shared/paper.txt, Tables 1-3 and A.1.
+env:
+  num_envs: 1024
+  seed: 0
+  episode_length_s: 8.0          # A.1: episodes time out after 8 s
+  sim:
+    timestep: 0.005              # physics at 200 Hz
+    decimation: 4                # policy at 50 Hz (our documented choice)
+    nthread: 0                   # 0: all cores
+    solver: newton
+    iterations: 20
+    ls_iterations: 10
+    cone: pyramidal              # ~1.5x faster than elliptic on this robot (shared/probes.md)
+    impratio: 1.0
+  control:
+    action_clip: 10.0            # policy actions are clipped to [-clip, clip] before scaling
+    leg_action_scale: 0.5        # rad of position target per unit action, around default_joint_pos
+    wheel_action_scale: 10.0     # rad/s of wheel velocity target per unit action
+    leg_kp: 80.0                 # N m / rad
+    leg_kd: 2.0                  # N m s / rad
+    leg_torque_limit: 80.0       # N m, continuous limit
+    leg_saturation_torque: 120.0 # N m, stall torque of the DC-motor torque-speed line
+    leg_velocity_limit: 7.5      # rad/s, no-load speed: no torque is available at this speed
+    wheel_kd: 3.0                # N m s / rad, wheel velocity tracking gain
+    wheel_torque_limit: 20.0     # N m
+    wheel_saturation_torque: 30.0
+    wheel_velocity_limit: 40.0   # rad/s (4 m/s at the rim)
+    default_joint_pos:           # quadruped stance, rad; knees point towards the body centre
+      LF_HAA: 0.0
+      LF_HFE: 0.4
+      LF_KFE: -0.8
+      RF_HAA: 0.0
+      RF_HFE: 0.4
+      RF_KFE: -0.8
+      LH_HAA: 0.0
+      LH_HFE: -0.4
+      LH_KFE: 0.8
+      RH_HAA: 0.0
+      RH_HFE: -0.4
+      RH_KFE: 0.8
+  spawn:
+    clearance: 0.01              # m between the lowest wheel and the floor at reset
+  randomization:                 # Table 3: [mean, range]; each value is drawn from U(mean - range/2, mean + range/2)
+    friction: [0.75, 0.75]
+    base_xy: [0.0, 0.6]          # m, x and y independently
+    base_yaw: [0.0, 1.0]         # rad
+    joint_deviation: [0.0, 1.0]  # rad, added to every joint's default position (clipped to its range)
+    added_base_mass: [0.0, 10.0] # kg
+    package_mass: [1.375, 1.0]   # kg
+    door_tau_const: [[10.0, 0.0], [10.0, 0.0]]   # [hinge, handle] mean, range; N m
+    door_stiffness: [[0.0, 5.0], [0.0, 5.0]]     # N m / rad
+    door_damping: [[25.0, 1.0], [25.0, 1.0]]     # N m s / rad
+    handle_height: [1.0, 0.0]    # m; not randomised in training (A.3.3), widened by the OOD sweep
+  noise:                         # uniform noise U(-scale, scale) on the policy observations (A.1, [15])
+    enabled: true
+    lin_vel: 0.1
+    ang_vel: 0.2
+    gravity: 0.05
+    joint_pos: 0.01
+    joint_vel: 1.5
+    hooks: 0.01
+    action: 0.0
+    object_pos: 0.02             # handle / package / table / bin positions, m
+  observations:
+    fov_enabled: true            # A.1 "Field of View Simulation" (disabled for the package task, A.2)
+    fov_half_angle_deg: 35.0     # cone half-angle around the camera axis
+    distance_clip: 2.0           # m, clip of the distances in the curiosity state (3.3, 3.4)
+  task:
+    kind: door                   # door | package
+    door:
+      opens: push                # push | pull
+      hooks: false
+      success_range: [1.5, 2.1]  # rad, eq. (2)
+      unlock_threshold: 0.45     # rad of handle press that unlatches the door
+    package:
+      bin_height: 1.0            # m above the bin floor that still counts as "above the bin" (eq. 3)
+      near_bin_margin: 0.3       # m around the bin where the package may leave table and wheels
+  terminations:
+    base_height_min: 0.25        # m, base centre
+    collision: true
+    package_unsupported: true
+  rewards:
+    standing_fraction_upright_deg: 30.0   # logged metric: base x-axis within this angle of vertical
+    standing_fraction_height: 0.8         # and base centre above this height
+    dense_distance_scale: 0.5    # m, kernel 1 - tanh(d / scale) of the dense distance terms
+    dense_hinge_clip: 1.8        # rad, clip of the dense hinge-angle term
+    weights:                     # Table 1; 0 disables a term. Penalty formulas carry their own minus sign.
+      door_opened: 0.0
+      package_delivered: 0.0
+      height: 0.5
+      upright: 0.5
+      straight_shoulders: 0.5
+      straight_knees: 0.25
+      joint_torque: 1.5e-5
+      joint_acc: 2.5e-7
+      joint_vel: 2.5e-4
+      action_rate: 1.0e-2
+      table_contact_force: 0.0
+      package_velocity: 0.0
+      dense_wheel_handle: 0.0    # A.3.1 dense baseline (door)
+      dense_handle_angle: 0.0
+      dense_hinge_angle: 0.0
+      dense_right_wheel_package: 0.0   # A.3.1 dense baseline (package)
+      dense_left_wheel_package: 0.0
+      dense_package_bin: 0.0

@@ -1,0 +1,13 @@
+# Package from the table into the bin (paper 3.4): no FOV masking (A.2), table-force and package-velocity
+# shaping terms (Table 1).
+extends: common.yaml
+env:
+  task:
+    kind: package
+  observations:
+    fov_enabled: false
+  rewards:
+    weights:
+      package_delivered: 1.0
+      table_contact_force: 1.0e-5
+      package_velocity: 1.0e-2

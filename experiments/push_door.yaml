@@ -1,0 +1,10 @@
+# Push door (paper 3.1-3.3): opens away from the robot; task reward 1.5 < q_hinge < 2.1.
+extends: common.yaml
+env:
+  task:
+    kind: door
+    door:
+      opens: push
+  rewards:
+    weights:
+      door_opened: 1.0

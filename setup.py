@@ -1,0 +1,23 @@
+from setuptools import find_packages, setup
+
+setup(
+    name="curiosity_rl",
+    version="0.1.0",
+    description="Curiosity-driven learning of joint locomotion and manipulation tasks (Schwarke et al., CoRL 2023) "
+                "on MuJoCo 4 and rsl_rl",
+    packages=find_packages(include=["curiosity_rl", "curiosity_rl.*"]),
+    python_requires=">=3.10",
+    install_requires=[
+        "torch>=2.6",
+        "rsl-rl-lib>=5.5,<6",
+        "mujoco>=4.0,<5",
+        "gymnasium>=1.0,<2",
+        "tensordict",
+        "numpy",
+        "pyyaml",
+        "rerun-sdk>=0.41,<0.42",
+        "imageio[ffmpeg]",
+        "onnx",
+    ],
+    extras_require={"dev": ["pytest"]},
+)
