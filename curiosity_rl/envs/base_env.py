@@ -322,9 +322,10 @@ class LocoManipEnv(VecEnv):
                                 self.qvel[:, self.act_dadr], self.actions], axis=1)
         points = self._task_points(cam_pos, cam_mat)  # name -> (N, 3) camera-frame positions
         clean = np.concatenate([robot] + list(points.values()), axis=1)
-        policy = clean
         if self.noise_enabled:
             policy = clean + self.rng.uniform(-1.0, 1.0, clean.shape) * self.noise_scale
+        else:
+            policy = clean.copy()  # the FOV mask below must not reach the critic's copy
         visible = {name: np.ones(self.num_envs, dtype=bool) for name in points}
         if self.fov_enabled:
             offset = ROBOT_OBS_DIM
@@ -360,13 +361,19 @@ class LocoManipEnv(VecEnv):
         qpos = self.qpos[ids]
         qpos[:, self.base_qadr: self.base_qadr + 2] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
         qpos[:, self.base_qadr + 3: self.base_qadr + 7] = yaw_quat(uniform_mean_range(self.rng, rand["base_yaw"], n))
-        joints = self.default_joint_pos + uniform_mean_range(self.rng, rand["joint_deviation"], (n, self.num_actions))
-        joints = np.where(self.act_limited, np.clip(joints, self.act_range[:, 0], self.act_range[:, 1]), joints)
-        qpos[:, self.act_qadr] = joints
+        qpos[:, self.act_qadr] = self._sample_joint_positions(n)
         self._task_reset_state(ids, qpos)
         self.qpos[ids] = qpos
         self.qvel[ids] = 0.0
         self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_POS)
+        # Table 3's +-0.5 rad joint deviation can cross the legs (~2% of draws): redraw those envs' joints,
+        # so that spawns follow Table 3 conditioned on being free of self-collision.
+        for _ in range(self._SPAWN_REDRAWS):
+            colliding = ids[(self.sensordata[ids][:, self.collision_sensor_adr] > 0).any(axis=1)]
+            if colliding.size == 0:
+                break
+            self.qpos[colliding[:, None], self.act_qadr] = self._sample_joint_positions(colliding.size)
+            self.batch.forward(colliding, stage=mujoco.mjtStage.mjSTAGE_POS)
         # Lower the robot until its lowest wheel is `clearance` above the floor.
         lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
         self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
@@ -377,6 +384,14 @@ class LocoManipEnv(VecEnv):
         self._prev_joint_vel[ids] = 0.0
         self.episode_length_buf[torch.from_numpy(ids).to(self.device)] = 0
         self._task_after_reset(ids)
+
+    _SPAWN_REDRAWS = 10
+
+    def _sample_joint_positions(self, n: int) -> np.ndarray:
+        """(n, 16) default joint positions plus Table 3's deviation, clipped to the joint ranges."""
+        rand = self.env_cfg["randomization"]
+        joints = self.default_joint_pos + uniform_mean_range(self.rng, rand["joint_deviation"], (n, self.num_actions))
+        return np.where(self.act_limited, np.clip(joints, self.act_range[:, 0], self.act_range[:, 1]), joints)
 
     # ------------------------------------------------------------------ task hooks
     num_task_points: int = 0

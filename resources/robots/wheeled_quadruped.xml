@@ -105,6 +105,14 @@
       </body>
     </body>
   </worldbody>
+  <!-- The primitive thigh capsules sit next to the base box at the hip: without these excludes any
+       adduction would count as a collision, which on the real robot's shaped shells it is not. -->
+  <contact>
+    <exclude body1="base" body2="LF_THIGH"/>
+    <exclude body1="base" body2="RF_THIGH"/>
+    <exclude body1="base" body2="LH_THIGH"/>
+    <exclude body1="base" body2="RH_THIGH"/>
+  </contact>
   <actuator>
     <motor name="LF_HAA" joint="LF_HAA" class="leg_motor"/>
     <motor name="LF_HFE" joint="LF_HFE" class="leg_motor"/>

@@ -1,0 +1,44 @@
+"""Shared helpers: tiny envs (4 envs) and a scripted biped pose."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from curiosity_rl.envs import make
+
+BIPED_QUAT = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])  # base x-axis up
+NUM_ENVS = 4
+
+
+def place_biped(env, x: np.ndarray, y: float = 0.0) -> None:
+    """Stand every env's robot on its hind wheels (base vertical, hind legs straight) at (x, y)."""
+    q = env.qpos
+    q[:, env.base_qadr: env.base_qadr + 3] = np.stack([x, np.full_like(x, y), np.zeros_like(x)], axis=1)
+    q[:, env.base_qadr + 3: env.base_qadr + 7] = BIPED_QUAT
+    joints = env.default_joint_pos.copy()
+    for leg in ("LH", "RH"):
+        joints[env_joint(env, f"{leg}_HFE")] = np.pi / 2
+        joints[env_joint(env, f"{leg}_KFE")] = 0.0
+    q[:, env.act_qadr] = joints
+    env.qvel[:] = 0.0
+    env.batch.forward()
+    lowest = env.xpos[:, env.wheel_ids, 2].min(axis=1) - 0.1
+    q[:, env.base_qadr + 2] -= lowest
+    env.batch.forward()
+
+
+def env_joint(env, name: str) -> int:
+    from curiosity_rl.envs.constants import ACTUATED_JOINTS
+
+    return ACTUATED_JOINTS.index(name)
+
+
+@pytest.fixture
+def door_env():
+    return make("push_door", NUM_ENVS, seed=0, noise={"enabled": False})
+
+
+@pytest.fixture
+def package_env():
+    return make("package", NUM_ENVS, seed=0, noise={"enabled": False})

@@ -1,0 +1,75 @@
+"""Every registered task honours rsl_rl's VecEnv contract and gymnasium's spaces."""
+
+import numpy as np
+import pytest
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from curiosity_rl.envs import REGISTRY, make
+
+EXPECTED_POLICY_DIM = {"push_door": 63, "pull_door": 63, "package": 66}
+
+
+@pytest.fixture(params=sorted(REGISTRY))
+def task(request):
+    return request.param
+
+
+class TestContract:
+    def test_attributes(self, task):
+        env = make(task, 4, seed=0)
+        assert isinstance(env, VecEnv)
+        assert env.num_envs == 4 and env.num_actions == 16
+        assert env.max_episode_length == 400  # 8 s at 50 Hz
+        assert env.step_dt == pytest.approx(0.02)
+        assert env.unwrapped is env
+        assert env.episode_length_buf.shape == (4,) and env.episode_length_buf.dtype == torch.long
+        assert isinstance(env.cfg, dict) and env.device == torch.device("cpu")
+
+    def test_observation_groups_and_shapes(self, task):
+        env = make(task, 4, seed=0)
+        obs = env.get_observations()
+        assert isinstance(obs, TensorDict)
+        assert obs["policy"].shape == (4, EXPECTED_POLICY_DIM[task])
+        assert obs["rnd_state"].shape == (4, 5)
+        assert obs["critic"].shape[1] > obs["policy"].shape[1]
+        for key, space in env.single_observation_space.spaces.items():
+            assert space.shape == (obs[key].shape[1],)
+        assert env.single_action_space.shape == (16,)
+
+    def test_step_returns(self, task):
+        env = make(task, 4, seed=0)
+        obs, rew, dones, extras = env.step(torch.zeros(4, 16))
+        assert isinstance(obs, TensorDict) and obs.batch_size == torch.Size([4])
+        assert rew.shape == (4,) and rew.dtype == torch.float32
+        assert dones.shape == (4,)
+        assert extras["time_outs"].shape == (4,)
+        assert all(k.count("/") == 1 for k in extras["log"])
+        for value in obs.values():
+            assert value.dtype == torch.float32 and torch.isfinite(value).all()
+
+    def test_one_rsl_rl_ppo_iteration(self, task, tmp_path):
+        from rsl_rl.runners import OnPolicyRunner
+
+        env = make(task, 4, seed=0)
+        train_cfg = {
+            "num_steps_per_env": 4, "save_interval": 100, "run_name": "", "logger": "tensorboard",
+            "obs_groups": {"actor": ["policy"], "critic": ["critic"], "rnd_state": ["rnd_state"]},
+            "actor": {"class_name": "MLPModel", "hidden_dims": [8], "activation": "elu",
+                      "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0}},
+            "critic": {"class_name": "MLPModel", "hidden_dims": [8], "activation": "elu"},
+            "algorithm": {"class_name": "PPO", "num_learning_epochs": 1, "num_mini_batches": 1,
+                          "rnd_cfg": {"weight": 1.0, "predictor_hidden_dims": [5, 5], "target_hidden_dims": [5],
+                                      "num_outputs": 1, "state_normalization": True}},
+        }
+        runner = OnPolicyRunner(env, train_cfg, log_dir=None, device="cpu")
+        runner.learn(num_learning_iterations=1)
+        # RND ran on the 5-dimensional curiosity state and produced finite intrinsic rewards.
+        assert runner.alg.rnd.num_states == 5
+        assert torch.isfinite(runner.alg.intrinsic_rewards).all()
+
+
+def test_unknown_task_lists_known_tasks():
+    with pytest.raises(ValueError, match="known tasks: \\['package', 'pull_door', 'push_door'\\]"):
+        make("open_window", 4)
