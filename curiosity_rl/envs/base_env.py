@@ -161,7 +161,7 @@ class LocoManipEnv(VecEnv):
     def _bind(self) -> None:
         b = self.batch
         self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
-        self.qfrc_applied, self.eq_active, self.time = b.bind("qfrc_applied"), b.bind("eq_active"), b.bind("time")
+        self.qfrc_applied, self.eq_active = b.bind("qfrc_applied"), b.bind("eq_active")
         self.xpos, self.site_xpos, self.sensordata = b.bind("xpos"), b.bind("site_xpos"), b.bind("sensordata")
         self.geom_friction = b.expand("geom_friction")
         self.body_mass = b.expand("body_mass")
@@ -198,7 +198,6 @@ class LocoManipEnv(VecEnv):
         vel_target[:, C.NUM_LEG_JOINTS:] = self.wheel_action_scale * self.actions[:, C.NUM_LEG_JOINTS:]
 
         failed = np.zeros(self.num_envs, dtype=bool)
-        expected_time = self.time + self.step_dt
         for _ in range(self.decimation):
             self.torques = motor_torque(pos_target, vel_target, self.qpos[:, self.act_qadr],
                                         self.qvel[:, self.act_dadr], self.motor)
@@ -209,8 +208,9 @@ class LocoManipEnv(VecEnv):
                 failed[np.asarray(err.ids)] = True
             self._task_after_substep()
 
-        unstable = (failed | ~np.isfinite(self.qpos).all(axis=1) | ~np.isfinite(self.qvel).all(axis=1)
-                    | (self.time < expected_time - 0.5 * self.model.opt.timestep))
+        # MuJoCo's auto-reset is disabled (scene.py), so a diverged sim keeps its bad state until we reset it.
+        unstable = (failed | ~np.isfinite(self.qpos).all(axis=1)
+                    | ~(np.abs(self.qvel) < self._MAX_ABS_QVEL).all(axis=1))
         state = self._step_state()
         rewards = self.rewards.compute(state)
         rewards[unstable] = 0.0
@@ -386,6 +386,7 @@ class LocoManipEnv(VecEnv):
         self._task_after_reset(ids)
 
     _SPAWN_REDRAWS = 10
+    _MAX_ABS_QVEL = 1.0e3  # rad/s or m/s: far beyond anything physical here; larger means divergence
 
     def _sample_joint_positions(self, n: int) -> np.ndarray:
         """(n, 16) default joint positions plus Table 3's deviation, clipped to the joint ranges."""

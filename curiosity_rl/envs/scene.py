@@ -69,3 +69,6 @@ def apply_sim_options(model: mujoco.MjModel, sim: dict) -> None:
             raise ValueError(f"sim.{key} must be one of {sorted(table)}, got {sim[key]!r}")
     model.opt.solver = _SOLVERS[sim["solver"]]
     model.opt.cone = _CONES[sim["cone"]]
+    # A diverged simulation must stay visible to the env, which resets it and counts it, rather than being
+    # silently reset to the model's defaults by mj_step.
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)

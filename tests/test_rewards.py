@@ -1,0 +1,112 @@
+"""Reward terms against hand-computed values, and the term table's weighting and bookkeeping."""
+
+import numpy as np
+import pytest
+import torch
+
+from curiosity_rl.envs import make
+from curiosity_rl.envs import rewards as R
+
+PARAMS = {"success_range": (1.5, 2.1), "dense_distance_scale": 0.5, "dense_hinge_clip": 1.8}
+
+
+class TestTerms:
+    def test_door_opened_window(self):
+        s = {"q_hinge": np.array([1.4, 1.5, 1.6, 2.09, 2.1, 2.5])}
+        assert R.door_opened(s, PARAMS).tolist() == [0, 0, 1, 1, 0, 0]
+
+    def test_upright(self):
+        s = {"base_x_up": np.array([1.0, 0.0, -1.0, np.cos(np.pi / 3)])}
+        assert R.upright(s, PARAMS) == pytest.approx([1.0, 0.0, -1.0, (np.pi / 2 - np.pi / 3) / (np.pi / 2)])
+
+    def test_standing_terms(self):
+        s = {"base_height": np.array([0.9, 0.3]), "q_shoulders": np.array([[0.1, 0.2, 0.0, 0.0], [0.0] * 4]),
+             "q_knees": np.array([[0.5, 0.5, 0.0, 0.0], [0.0] * 4])}
+        assert R.height(s, PARAMS).tolist() == [0.9, 0.3]
+        assert R.straight_shoulders(s, PARAMS) == pytest.approx([-0.05, 0.0])
+        assert R.straight_knees(s, PARAMS) == pytest.approx([np.exp(-0.5), 1.0])
+
+    def test_shaping_terms(self):
+        s = {"torque": np.array([[3.0, 4.0]]), "joint_acc": np.array([[1.0, 2.0]]), "joint_vel": np.array([[2.0, 0.0]]),
+             "action": np.array([[1.0, 1.0]]), "prev_action": np.array([[0.0, 3.0]]),
+             "table_force": np.array([[0.0, 0.0, 10.0]]), "package_vel": np.array([[1.0, 1.0, 1.0]])}
+        assert R.joint_torque(s, PARAMS).tolist() == [-25.0]
+        assert R.joint_acc(s, PARAMS).tolist() == [-5.0]
+        assert R.joint_vel(s, PARAMS).tolist() == [-4.0]
+        assert R.action_rate(s, PARAMS).tolist() == [-5.0]
+        assert R.table_contact_force(s, PARAMS).tolist() == [-100.0]
+        assert R.package_velocity(s, PARAMS).tolist() == [-3.0]
+
+    def test_dense_terms(self):
+        s = {"wheel_handle_dist": np.array([0.0, 0.5]), "q_handle": np.array([0.3, 0.0]),
+             "q_hinge": np.array([2.5, 1.0]), "right_wheel_package_dist": np.array([0.25]),
+             "left_wheel_package_dist": np.array([1.0]), "package_bin_dist": np.array([0.0])}
+        assert R.dense_wheel_handle(s, PARAMS) == pytest.approx([1.0, 1.0 - np.tanh(1.0)])
+        assert R.dense_handle_angle(s, PARAMS).tolist() == [0.3, 0.0]
+        assert R.dense_hinge_angle(s, PARAMS).tolist() == [1.8, 1.0]
+        assert R.dense_right_wheel_package(s, PARAMS) == pytest.approx([1.0 - np.tanh(0.5)])
+        assert R.dense_left_wheel_package(s, PARAMS) == pytest.approx([1.0 - np.tanh(2.0)])
+        assert R.dense_package_bin(s, PARAMS).tolist() == [1.0]
+
+    def test_package_delivered(self):
+        assert R.package_delivered({"package_in_bin": np.array([True, False])}, PARAMS).tolist() == [1.0, 0.0]
+
+
+class TestManager:
+    def test_weights_and_dt_applied_once_and_episode_sums(self):
+        mgr = R.RewardManager({"height": 0.5, "joint_vel": 2.0, "upright": 0.0}, "door", PARAMS, dt=0.02, num_envs=2)
+        s = {"base_height": np.array([1.0, 0.5]), "joint_vel": np.array([[1.0], [0.0]])}
+        total = mgr.compute(s)
+        assert total == pytest.approx([0.02 * (0.5 * 1.0 - 2.0 * 1.0), 0.02 * 0.25])
+        mgr.compute(s)
+        assert set(mgr.episode_sums) == {"height", "joint_vel"}  # weight 0 disables the term
+        log = mgr.pop_episode_sums(np.array([0]), episode_length_s=8.0)
+        assert log["Episode_Reward/height"] == pytest.approx(2 * 0.02 * 0.5 / 8.0)
+        assert mgr.episode_sums["height"][0] == 0.0 and mgr.episode_sums["height"][1] > 0
+
+    def test_group_scale(self):
+        mgr = R.RewardManager({"height": 1.0, "door_opened": 1.0}, "door", PARAMS, dt=1.0, num_envs=1)
+        mgr.set_group_scale("standing", 0.1)
+        s = {"base_height": np.array([1.0]), "q_hinge": np.array([1.8])}
+        assert mgr.compute(s) == pytest.approx([1.1])
+        with pytest.raises(ValueError, match="known groups"):
+            mgr.set_group_scale("nonsense", 1.0)
+
+    def test_unknown_term_is_an_error(self):
+        with pytest.raises(ValueError, match="unknown reward terms \\['hieght'\\]"):
+            R.RewardManager({"hieght": 1.0}, "door", PARAMS, 0.02, 1)
+
+    def test_term_of_other_task_is_an_error(self):
+        with pytest.raises(ValueError, match="does not apply to the 'door' task"):
+            R.RewardManager({"package_delivered": 1.0}, "door", PARAMS, 0.02, 1)
+
+
+class TestEnvRewards:
+    def test_door_opened_reward_in_env(self, door_env):
+        env = door_env
+        env.qpos[:, env.door_qadr[1]] = 0.6  # unlock all
+        env.step(torch.zeros(4, 16))
+        env.qpos[:2, env.door_qadr[0]] = 1.8
+        env.qvel[:, env.door_dadr] = 0.0
+        env.rewards.episode_sums["door_opened"][:] = 0.0
+        env.step(torch.zeros(4, 16))
+        # Only the first two envs are in the window; one step is worth dt = 0.02.
+        assert env.rewards.episode_sums["door_opened"] == pytest.approx([0.02, 0.02, 0.0, 0.0], abs=1e-9)
+
+    def test_total_reward_equals_sum_of_weighted_terms(self, door_env):
+        env = door_env
+        before = {k: v.copy() for k, v in env.rewards.episode_sums.items()}
+        _, rew, _, _ = env.step(torch.full((4, 16), 0.3))
+        parts = sum(env.rewards.episode_sums[k] - before[k] for k in before)
+        assert rew.numpy() == pytest.approx(parts, rel=1e-5, abs=1e-7)
+
+    def test_success_and_episode_sums_logged_at_episode_end(self, door_env):
+        env = door_env
+        env.qpos[:, env.door_qadr[1]] = 0.6
+        env.step(torch.zeros(4, 16))
+        env.qpos[:1, env.door_qadr[0]] = 1.8
+        env.episode_length_buf[:] = env.max_episode_length - 1
+        _, _, dones, extras = env.step(torch.zeros(4, 16))
+        assert dones.all() and extras["time_outs"].all()
+        assert extras["log"]["Metrics/success_rate"] == pytest.approx(0.25)
+        assert "Episode_Reward/height" in extras["log"]

@@ -1,0 +1,67 @@
+"""Each termination condition, and time-outs."""
+
+import numpy as np
+import pytest
+import torch
+
+from curiosity_rl.envs import make
+
+
+def _step(env):
+    return env.step(torch.zeros(env.num_envs, env.num_actions))
+
+
+class TestTerminations:
+    def test_base_contact_is_a_collision(self, door_env):
+        env = door_env
+        # Lay env 0's base on the floor, wheels up.
+        env.qpos[0, env.base_qadr: env.base_qadr + 7] = [0.0, 0.0, 0.085, 0.0, 1.0, 0.0, 0.0]
+        _, _, dones, extras = _step(env)
+        assert dones.tolist() == [1, 0, 0, 0]
+        assert extras["log"]["Episode_Termination/collision"] == 1.0
+        assert not extras["time_outs"].any()
+
+    def test_base_too_low(self):
+        env = make("push_door", 2, seed=0, terminations={"collision": False, "base_height_min": 1.0})  # above any quadruped spawn
+        _, _, dones, extras = _step(env)
+        assert dones.all() and extras["log"]["Episode_Termination/base_low"] == 1.0
+
+    def test_wheels_only_is_not_a_collision(self, door_env):
+        for _ in range(10):
+            _, _, dones, _ = _step(door_env)
+            assert not dones.any()
+
+    def test_time_out(self):
+        env = make("push_door", 2, seed=0, episode_length_s=0.1)  # 5 steps
+        for i in range(4):
+            _, _, dones, _ = _step(env)
+            assert not dones.any()
+        _, _, dones, extras = _step(env)
+        assert dones.all() and extras["time_outs"].all()
+        assert extras["log"]["Episode_Termination/time_out"] == 1.0
+        assert env.episode_length_buf.tolist() == [0, 0]
+
+    def test_package_unsupported(self, package_env):
+        env = package_env
+        pk = env.package_qadr
+        env.qpos[0, pk: pk + 3] = [0.8, 1.0, 0.4]  # in the air beside the table, far from the bin
+        env.qpos[1, pk: pk + 3] = env.site_xpos[1, env.sites["bin_site"]] + [0.0, 0.0, 0.5]  # above the bin
+        _, _, dones, extras = _step(env)  # contact sensors lag one substep of the four
+        assert dones.tolist() == [1, 0, 0, 0]
+        assert extras["log"]["Episode_Termination/package_unsupported"] == 1.0
+
+    def test_package_on_table_is_supported(self, package_env):
+        for _ in range(25):
+            _, _, dones, _ = _step(package_env)
+            assert not dones.any()
+
+    def test_only_done_envs_are_reset(self, door_env):
+        env = door_env
+        for _ in range(5):
+            _step(env)
+        env.qpos[0, env.base_qadr: env.base_qadr + 7] = [0.0, 0.0, 0.085, 0.0, 1.0, 0.0, 0.0]
+        kept = env.qpos[1:, :2].copy()
+        lengths = env.episode_length_buf.clone()
+        _step(env)
+        assert env.episode_length_buf.tolist() == [0] + (lengths[1:] + 1).tolist()
+        assert np.abs(env.qpos[1:, :2] - kept).max() < 0.01  # base moved on by one step, not redrawn
