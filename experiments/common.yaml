@@ -14,14 +14,15 @@ env:
     cone: pyramidal              # ~1.5x faster than elliptic on this robot (shared/probes.md)
     impratio: 1.0
   control:
+    actuator: native             # native: MuJoCo PD actuators | dc_motor: torque-speed envelope per substep
     action_clip: 10.0            # policy actions are clipped to [-clip, clip] before scaling
     leg_action_scale: 0.5        # rad of position target per unit action, around default_joint_pos
     wheel_action_scale: 10.0     # rad/s of wheel velocity target per unit action
     leg_kp: 80.0                 # N m / rad
     leg_kd: 2.0                  # N m s / rad
     leg_torque_limit: 80.0       # N m, continuous limit
-    leg_saturation_torque: 120.0 # N m, stall torque of the DC-motor torque-speed line
-    leg_velocity_limit: 7.5      # rad/s, no-load speed: no torque is available at this speed
+    leg_saturation_torque: 120.0 # N m, stall torque of the DC-motor torque-speed line (dc_motor only)
+    leg_velocity_limit: 7.5      # rad/s, no-load speed: no torque is available at this speed (dc_motor only)
     wheel_kd: 3.0                # N m s / rad, wheel velocity tracking gain
     wheel_torque_limit: 20.0     # N m
     wheel_saturation_torque: 30.0

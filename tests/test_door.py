@@ -56,9 +56,12 @@ class TestLatch:
     def test_pressing_handle_unlocks_for_the_rest_of_the_episode(self, door_env):
         env = door_env
         self._push_door(env, 80.0)
-        # Press the handle past the threshold in env 0 only, then release it.
-        env.qpos[0, env.door_qadr[1]] = env.unlock_threshold + 0.05
+        # Hold the handle pressed in env 0 for two policy steps, then release it.
+        handle_dof = env.door_dadr[1]
+        env.qfrc_applied[0, handle_dof] += 20.0
         env.step(torch.zeros(4, 16))
+        env.step(torch.zeros(4, 16))
+        env.qfrc_applied[0, handle_dof] -= 20.0
         assert env.unlocked.tolist() == [True, False, False, False]
         assert env.eq_active[:, env.latch_id].tolist() == [0.0, 1.0, 1.0, 1.0]
         for _ in range(50):
@@ -71,7 +74,7 @@ class TestLatch:
     def test_reset_locks_again(self, door_env):
         env = door_env
         env.qpos[:, env.door_qadr[1]] = env.unlock_threshold + 0.05
-        env.step(torch.zeros(4, 16))
+        env._task_after_physics()
         env._reset_envs(np.array([0, 1]))
         assert env.unlocked.tolist() == [False, False, True, True]
         assert env.eq_active[:, env.latch_id].tolist() == [1.0, 1.0, 0.0, 0.0]

@@ -85,7 +85,7 @@ class TestEnvRewards:
     def test_door_opened_reward_in_env(self, door_env):
         env = door_env
         env.qpos[:, env.door_qadr[1]] = 0.6  # unlock all
-        env.step(torch.zeros(4, 16))
+        env._task_after_physics()
         env.qpos[:2, env.door_qadr[0]] = 1.8
         env.qvel[:, env.door_dadr] = 0.0
         env.rewards.episode_sums["door_opened"][:] = 0.0
@@ -103,7 +103,7 @@ class TestEnvRewards:
     def test_success_and_episode_sums_logged_at_episode_end(self, door_env):
         env = door_env
         env.qpos[:, env.door_qadr[1]] = 0.6
-        env.step(torch.zeros(4, 16))
+        env._task_after_physics()
         env.qpos[:1, env.door_qadr[0]] = 1.8
         env.episode_length_buf[:] = env.max_episode_length - 1
         _, _, dones, extras = env.step(torch.zeros(4, 16))

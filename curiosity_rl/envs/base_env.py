@@ -23,7 +23,7 @@ from tensordict import TensorDict
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.math_utils import quat_to_mat, yaw_quat
-from curiosity_rl.envs.motor import MotorParams, motor_torque
+from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
 from curiosity_rl.envs.observations import (
     ROBOT_OBS_DIM,
     ROBOT_OBS_LAYOUT,
@@ -97,7 +97,6 @@ class LocoManipEnv(VecEnv):
         self.actions = np.zeros((self.num_envs, self.num_actions))
         self.prev_actions = np.zeros_like(self.actions)
         self._prev_joint_vel = np.zeros((self.num_envs, self.num_actions))
-        self.torques = np.zeros_like(self.actions)
         self.instability_count = 0
 
         self.single_action_space = gym.spaces.Box(-self.action_clip, self.action_clip, (self.num_actions,), np.float32)
@@ -126,7 +125,8 @@ class LocoManipEnv(VecEnv):
         act_joints = [m.joint(int(m.actuator_trnid[i, 0])).name for i in range(m.nu)]
         if tuple(act_joints) != C.ACTUATED_JOINTS:
             raise RuntimeError(f"actuator order {act_joints} differs from {C.ACTUATED_JOINTS}")
-        m.actuator_ctrlrange[:] = np.stack([-self.motor.torque_limit, self.motor.torque_limit], axis=-1)
+        self.actuator_mode = control["actuator"]
+        configure_actuators(m, self.actuator_mode, self.motor, C.NUM_LEG_JOINTS)
         self.act_qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
         self.act_dadr = np.array([m.jnt_dofadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
         self.act_range = np.array([m.jnt_range[m.joint(j).id] for j in C.ACTUATED_JOINTS])
@@ -163,6 +163,7 @@ class LocoManipEnv(VecEnv):
         self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
         self.qfrc_applied, self.eq_active = b.bind("qfrc_applied"), b.bind("eq_active")
         self.xpos, self.site_xpos, self.sensordata = b.bind("xpos"), b.bind("site_xpos"), b.bind("sensordata")
+        self.actuator_force = b.bind("actuator_force")
         self.geom_friction = b.expand("geom_friction")
         self.body_mass = b.expand("body_mass")
 
@@ -198,15 +199,15 @@ class LocoManipEnv(VecEnv):
         vel_target[:, C.NUM_LEG_JOINTS:] = self.wheel_action_scale * self.actions[:, C.NUM_LEG_JOINTS:]
 
         failed = np.zeros(self.num_envs, dtype=bool)
-        for _ in range(self.decimation):
-            self.torques = motor_torque(pos_target, vel_target, self.qpos[:, self.act_qadr],
-                                        self.qvel[:, self.act_dadr], self.motor)
-            self.ctrl[:] = self.torques
-            try:
-                self.batch.step()
-            except mjb.SimulationError as err:
-                failed[np.asarray(err.ids)] = True
-            self._task_after_substep()
+        if self.actuator_mode == "native":
+            self.ctrl[:, : C.NUM_LEG_JOINTS] = pos_target[:, : C.NUM_LEG_JOINTS]
+            self.ctrl[:, C.NUM_LEG_JOINTS:] = vel_target[:, C.NUM_LEG_JOINTS:]
+            self._physics(self.decimation, failed)
+        else:
+            for _ in range(self.decimation):
+                self.ctrl[:] = motor_torque(pos_target, vel_target, self.qpos[:, self.act_qadr],
+                                            self.qvel[:, self.act_dadr], self.motor)
+                self._physics(1, failed)
 
         # MuJoCo's auto-reset is disabled (scene.py), so a diverged sim keeps its bad state until we reset it.
         unstable = (failed | ~np.isfinite(self.qpos).all(axis=1)
@@ -225,10 +226,20 @@ class LocoManipEnv(VecEnv):
         if done_ids.size:
             log.update(self._episode_log(done_ids, state, terminations, time_outs, unstable))
             self._reset_envs(done_ids)
-        self._obs = self._compute_observations()
+        # Without resets this step the base frames of `state` are still current.
+        frames = None if done_ids.size else (state["base_pos"], state["base_mat"])
+        self._obs = self._compute_observations(frames)
         extras = {"time_outs": torch.from_numpy(time_outs & ~terminated).to(self.device), "log": log}
         return (self._obs, torch.from_numpy(rewards.astype(np.float32)).to(self.device),
                 torch.from_numpy(dones).to(self.device, torch.long), extras)
+
+    def _physics(self, nstep: int, failed: np.ndarray) -> None:
+        """Step the batch; mark envs whose simulation raised an error."""
+        try:
+            self.batch.step(nstep=nstep)
+        except mjb.SimulationError as err:
+            failed[np.asarray(err.ids)] = True
+        self._task_after_physics()
 
     def _validate_actions(self, actions: torch.Tensor) -> np.ndarray:
         actions = torch.as_tensor(actions)
@@ -263,7 +274,7 @@ class LocoManipEnv(VecEnv):
             "base_x_up": base_mat[:, 2, 0].copy(),
             "q_shoulders": joint_pos[:, self.shoulder_idx],
             "q_knees": joint_pos[:, self.knee_idx],
-            "torque": self.torques.copy(),
+            "torque": self.actuator_force.copy(),  # of the last substep
             "joint_vel": joint_vel,
             "joint_acc": (joint_vel - self._prev_joint_vel) / self.step_dt,
             "action": self.actions,
@@ -310,8 +321,8 @@ class LocoManipEnv(VecEnv):
         return log
 
     # ------------------------------------------------------------------ observations
-    def _compute_observations(self) -> TensorDict:
-        base_pos, base_mat = self._base_frames()
+    def _compute_observations(self, frames: tuple[np.ndarray, np.ndarray] | None = None) -> TensorDict:
+        base_pos, base_mat = self._base_frames() if frames is None else frames
         cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
         lin_vel = np.einsum("nji,nj->ni", base_mat, self.qvel[:, self.base_dadr: self.base_dadr + 3])
         ang_vel = self.qvel[:, self.base_dadr + 3: self.base_dadr + 6]  # free-joint angular velocity is local
@@ -323,7 +334,8 @@ class LocoManipEnv(VecEnv):
         points = self._task_points(cam_pos, cam_mat)  # name -> (N, 3) camera-frame positions
         clean = np.concatenate([robot] + list(points.values()), axis=1)
         if self.noise_enabled:
-            policy = clean + self.rng.uniform(-1.0, 1.0, clean.shape) * self.noise_scale
+            unit = self.rng.random(clean.shape, dtype=np.float32)  # float32 draws: half the cost of float64
+            policy = clean + (2.0 * unit - 1.0) * self.noise_scale
         else:
             policy = clean.copy()  # the FOV mask below must not reach the critic's copy
         visible = {name: np.ones(self.num_envs, dtype=bool) for name in points}
@@ -415,8 +427,8 @@ class LocoManipEnv(VecEnv):
     def _task_after_reset(self, ids: np.ndarray) -> None:
         pass
 
-    def _task_after_substep(self) -> None:
-        pass
+    def _task_after_physics(self) -> None:
+        """Runs after each batch call: every substep with dc_motor, every policy step with native actuators."""
 
     def _task_state(self, state: dict) -> None:
         raise NotImplementedError

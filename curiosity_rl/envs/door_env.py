@@ -71,9 +71,11 @@ class DoorEnv(LocoManipEnv):
         # The handle marker's world position at reset: a static point the robot keeps localising (A.1).
         self.initial_marker[ids] = self.site_xpos[ids, self.marker_site]
 
-    def _task_after_substep(self) -> None:
-        self.unlocked |= self.qpos[:, self.door_qadr[1]] > self.unlock_threshold
-        self.eq_active[:, self.latch_id] = np.where(self.unlocked, 0.0, 1.0)
+    def _task_after_physics(self) -> None:
+        newly = (self.qpos[:, self.door_qadr[1]] > self.unlock_threshold) & ~self.unlocked
+        if newly.any():
+            self.unlocked |= newly
+            self.eq_active[newly, self.latch_id] = 0.0
 
     def _task_state(self, state: dict) -> None:
         marker = self.site_xpos[:, self.marker_site]

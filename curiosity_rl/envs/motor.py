@@ -1,15 +1,24 @@
-"""Joint-level control: PD position targets on the legs, velocity targets on the wheels, DC-motor limits.
+"""Joint-level control: PD position targets on the legs, velocity targets on the wheels.
 
-The torque-speed envelope is that of a DC motor (as Isaac Lab's DCMotor and ANYmal's ANYdrive
-models): at joint speed w the torque available in the direction of motion falls linearly from the
-saturation torque at w = 0 to zero at the no-load speed, and is further capped by the continuous limit.
+Two actuator models, chosen by `control.actuator` in the YAML:
+
+- "native": MuJoCo position actuators (kp, kd) on the legs and velocity actuators (kd) on the wheels,
+  with the continuous torque limits as force ranges. MuJoCo integrates the gains implicitly and the env
+  steps all substeps of a policy step in one batch call: the fast default.
+- "dc_motor": the torque of a DC motor's torque-speed line (as Isaac Lab's DCMotor model of ANYdrive),
+  computed in numpy at every physics substep: at joint speed w the torque available in the direction of
+  motion falls linearly from the saturation torque at w = 0 to zero at the no-load speed, and is capped by
+  the continuous limit. This enforces the 7.5 rad/s leg speed limit, at ~10% of the throughput.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
+
+ACTUATOR_MODELS = ("native", "dc_motor")
 
 
 @dataclass(frozen=True)
@@ -53,3 +62,29 @@ def motor_torque(pos_target: np.ndarray, vel_target: np.ndarray, pos: np.ndarray
     upper = np.minimum(params.torque_limit, params.saturation_torque * (1.0 - speed_ratio))
     lower = np.maximum(-params.torque_limit, params.saturation_torque * (-1.0 - speed_ratio))
     return np.clip(tau, np.minimum(lower, 0.0), np.maximum(upper, 0.0))
+
+
+def configure_actuators(model: mujoco.MjModel, mode: str, params: MotorParams, num_legs: int) -> None:
+    """Turn the MJCF's torque motors into the chosen actuator model, in place.
+
+    With "native", ctrl holds leg position targets and wheel velocity targets; with "dc_motor", torques.
+    """
+    if mode not in ACTUATOR_MODELS:
+        raise ValueError(f"control.actuator must be one of {list(ACTUATOR_MODELS)}, got {mode!r}")
+    limits = np.stack([-params.torque_limit, params.torque_limit], axis=-1)
+    if mode == "dc_motor":
+        model.actuator_ctrlrange[:] = limits
+        return
+    model.actuator_gaintype[:] = mujoco.mjtGain.mjGAIN_FIXED
+    model.actuator_biastype[:] = mujoco.mjtBias.mjBIAS_AFFINE
+    model.actuator_gainprm[:] = 0.0
+    model.actuator_biasprm[:] = 0.0
+    legs, wheels = slice(0, num_legs), slice(num_legs, None)
+    model.actuator_gainprm[legs, 0] = params.kp[legs]  # force = kp (target - q) - kd q_dot
+    model.actuator_biasprm[legs, 1] = -params.kp[legs]
+    model.actuator_biasprm[legs, 2] = -params.kd[legs]
+    model.actuator_gainprm[wheels, 0] = params.kd[wheels]  # force = kd (target - q_dot)
+    model.actuator_biasprm[wheels, 2] = -params.kd[wheels]
+    model.actuator_ctrllimited[:] = 0
+    model.actuator_forcelimited[:] = 1
+    model.actuator_forcerange[:] = limits

@@ -1,0 +1,146 @@
+"""Env throughput against its ceiling (raw `Batch.step`) and against gymnasium's AsyncVectorEnv.
+
+All three step the same model (the push-door scene) with the same decimation and the same action
+distribution: every policy step draws actions from U(-1, 1)^16, i.e. leg position targets within
++-0.5 rad of the default pose and wheel velocity targets within +-10 rad/s, held for 4 physics substeps.
+
+    python benchmarks/env_throughput.py                 # 1024 and 4096 envs, writes a markdown table
+    python benchmarks/env_throughput.py --num-envs 256 --steps 20 --gym-envs 16   # quick look
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import gymnasium as gym
+import mujoco
+import mujoco.batch as mjb
+import numpy as np
+import torch
+
+from curiosity_rl.config import load_task_config
+from curiosity_rl.envs import make
+from curiosity_rl.envs.motor import MotorParams, motor_torque
+from curiosity_rl.envs.scene import build_model
+
+TASK = "push_door"
+
+
+
+
+def bench_env(num_envs: int, steps: int, seed: int) -> float:
+    env = make(TASK, num_envs, seed=seed)
+    gen = torch.Generator().manual_seed(seed)
+    actions = [torch.rand(num_envs, 16, generator=gen) * 2 - 1 for _ in range(steps + 5)]
+    for a in actions[:5]:  # warm-up
+        env.step(a)
+    start = time.perf_counter()
+    for a in actions[5:]:
+        env.step(a)
+    return steps * num_envs / (time.perf_counter() - start)
+
+
+def bench_raw(num_envs: int, steps: int, seed: int) -> float:
+    """The ceiling: one Batch.step(nstep=decimation) per policy step, torques computed once per step."""
+    env = make(TASK, num_envs, seed=seed)  # same model, initial states and per-env parameters
+    batch, decimation = env.batch, env.decimation
+    rng = np.random.default_rng(seed)
+    qpos, qvel, ctrl = env.qpos, env.qvel, env.ctrl
+    for i in range(steps + 5):
+        if i == 5:
+            start = time.perf_counter()
+        a = rng.uniform(-1, 1, (num_envs, 16))
+        pos_target = env.default_joint_pos + np.concatenate([0.5 * a[:, :12], np.zeros((num_envs, 4))], axis=1)
+        vel_target = np.concatenate([np.zeros((num_envs, 12)), 10.0 * a[:, 12:]], axis=1)
+        ctrl[:] = motor_torque(pos_target, vel_target, qpos[:, env.act_qadr], qvel[:, env.act_dadr], env.motor)
+        try:
+            batch.step(nstep=decimation)
+        except mjb.SimulationError:
+            pass
+    return steps * num_envs / (time.perf_counter() - start)
+
+
+class SingleMujocoEnv(gym.Env):
+    """What a user would otherwise write: one MjData per process, the same PD control per substep."""
+
+    def __init__(self):
+        cfg = load_task_config(TASK)["env"]
+        self.model = build_model("door", sim=cfg["sim"])
+        self.data = mujoco.MjData(self.model)
+        self.decimation = int(cfg["sim"]["decimation"])
+        self.motor = MotorParams.from_config(cfg["control"], 12, 4)
+        m = self.model
+        from curiosity_rl.envs import constants as C
+
+        self.qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
+        self.dadr = np.array([m.jnt_dofadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
+        self.default = np.array([cfg["control"]["default_joint_pos"][j] for j in C.LEG_JOINTS] + [0.0] * 4)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (m.nq + m.nv,), np.float64)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (16,), np.float32)
+
+    def _obs(self):
+        return np.concatenate([self.data.qpos, self.data.qvel])
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[self.qadr] = self.default
+        mujoco.mj_forward(self.model, self.data)
+        return self._obs(), {}
+
+    def step(self, action):
+        pos_target = self.default + np.concatenate([0.5 * action[:12], np.zeros(4)])
+        vel_target = np.concatenate([np.zeros(12), 10.0 * action[12:]])
+        for _ in range(self.decimation):
+            self.data.ctrl[:] = motor_torque(pos_target[None], vel_target[None], self.data.qpos[self.qadr][None],
+                                             self.data.qvel[self.dadr][None], self.motor)[0]
+            mujoco.mj_step(self.model, self.data)
+        fallen = bool(self.data.qpos[2] < 0.25 or not np.isfinite(self.data.qpos).all())
+        return self._obs(), 0.0, fallen, False, {}
+
+
+def bench_gym(num_envs: int, steps: int, seed: int) -> float:
+    vec = gym.vector.AsyncVectorEnv([SingleMujocoEnv for _ in range(num_envs)])
+    vec.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    for i in range(steps + 5):
+        if i == 5:
+            start = time.perf_counter()
+        vec.step(rng.uniform(-1, 1, (num_envs, 16)).astype(np.float32))
+    rate = steps * num_envs / (time.perf_counter() - start)
+    vec.close()
+    return rate
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--num-envs", type=int, nargs="+", default=[1024, 4096])
+    parser.add_argument("--steps", type=int, default=50, help="timed policy steps per measurement")
+    parser.add_argument("--gym-envs", type=int, nargs="+", default=[16, 64],
+                        help="AsyncVectorEnv sizes (one process each)")
+    parser.add_argument("--repeats", type=int, default=2, help="measurements per setting; the best is kept")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+
+    print(f"# machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"mujoco {mujoco.__version__}, torch {torch.__version__}")
+    gym_rates = {n: max(bench_gym(n, args.steps, args.seed) for _ in range(args.repeats)) for n in args.gym_envs}
+    best_gym = max(gym_rates.values())
+    for n, rate in gym_rates.items():
+        print(f"gymnasium AsyncVectorEnv, {n} processes: {rate:,.0f} env steps/s")
+    print("\n| envs | raw Batch.step (steps/s) | env.step (steps/s) | env / raw | env / best gymnasium |")
+    print("|---:|---:|---:|---:|---:|")
+    for n in args.num_envs:
+        raw_rates, env_rates = [], []
+        for _ in range(args.repeats):  # interleaved, so that slow phases of the machine hit both
+            raw_rates.append(bench_raw(n, args.steps, args.seed))
+            env_rates.append(bench_env(n, args.steps, args.seed))
+        raw, env = max(raw_rates), max(env_rates)
+        print(f"| {n} | {raw:,.0f} | {env:,.0f} | {env / raw:.2f} | {env / best_gym:.2f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
