@@ -1,10 +1,12 @@
 """Env throughput against its ceiling (raw `Batch.step`) and against gymnasium's AsyncVectorEnv.
 
-All three step the same model (the push-door scene) with the same decimation and the same action
-distribution: every policy step draws actions from U(-1, 1)^16, i.e. leg position targets within
-+-0.5 rad of the default pose and wheel velocity targets within +-10 rad/s, held for 4 physics substeps.
+All three step the same model (the push-door scene, native PD actuators) with the same decimation and
+the same action distribution: every policy step draws actions from U(-1, 1)^16, i.e. leg position
+targets within +-0.5 rad of the default pose and wheel velocity targets within +-10 rad/s, held for
+4 physics substeps. The env with `control.actuator=dc_motor` (torque-speed envelope per substep) is
+measured too, against the same raw ceiling.
 
-    python benchmarks/env_throughput.py                 # 1024 and 4096 envs, writes a markdown table
+    python benchmarks/env_throughput.py                 # 1024 and 4096 envs: the table of docs/benchmarks.md
     python benchmarks/env_throughput.py --num-envs 256 --steps 20 --gym-envs 16   # quick look
 """
 
@@ -23,7 +25,8 @@ import torch
 
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import make
-from curiosity_rl.envs.motor import MotorParams, motor_torque
+from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.motor import MotorParams, configure_actuators
 from curiosity_rl.envs.scene import build_model
 
 TASK = "push_door"
@@ -31,8 +34,8 @@ TASK = "push_door"
 
 
 
-def bench_env(num_envs: int, steps: int, seed: int) -> float:
-    env = make(TASK, num_envs, seed=seed)
+def bench_env(num_envs: int, steps: int, seed: int, actuator: str = "native") -> float:
+    env = make(TASK, num_envs, seed=seed, control={"actuator": actuator})
     gen = torch.Generator().manual_seed(seed)
     actions = [torch.rand(num_envs, 16, generator=gen) * 2 - 1 for _ in range(steps + 5)]
     for a in actions[:5]:  # warm-up
@@ -44,18 +47,17 @@ def bench_env(num_envs: int, steps: int, seed: int) -> float:
 
 
 def bench_raw(num_envs: int, steps: int, seed: int) -> float:
-    """The ceiling: one Batch.step(nstep=decimation) per policy step, torques computed once per step."""
+    """The ceiling: the env's batch with the same (native PD) actuators, one Batch.step(nstep=decimation) per
+    policy step and nothing else but writing the targets."""
     env = make(TASK, num_envs, seed=seed)  # same model, initial states and per-env parameters
-    batch, decimation = env.batch, env.decimation
+    batch, decimation, ctrl = env.batch, env.decimation, env.ctrl
     rng = np.random.default_rng(seed)
-    qpos, qvel, ctrl = env.qpos, env.qvel, env.ctrl
     for i in range(steps + 5):
         if i == 5:
             start = time.perf_counter()
         a = rng.uniform(-1, 1, (num_envs, 16))
-        pos_target = env.default_joint_pos + np.concatenate([0.5 * a[:, :12], np.zeros((num_envs, 4))], axis=1)
-        vel_target = np.concatenate([np.zeros((num_envs, 12)), 10.0 * a[:, 12:]], axis=1)
-        ctrl[:] = motor_torque(pos_target, vel_target, qpos[:, env.act_qadr], qvel[:, env.act_dadr], env.motor)
+        ctrl[:, :12] = env.default_joint_pos[:12] + 0.5 * a[:, :12]
+        ctrl[:, 12:] = 10.0 * a[:, 12:]
         try:
             batch.step(nstep=decimation)
         except mjb.SimulationError:
@@ -64,20 +66,17 @@ def bench_raw(num_envs: int, steps: int, seed: int) -> float:
 
 
 class SingleMujocoEnv(gym.Env):
-    """What a user would otherwise write: one MjData per process, the same PD control per substep."""
+    """What a user would otherwise write: one MjData per process, the same model and native PD actuators."""
 
     def __init__(self):
         cfg = load_task_config(TASK)["env"]
         self.model = build_model("door", sim=cfg["sim"])
+        configure_actuators(self.model, "native", MotorParams.from_config(cfg["control"], 12, 4), 12)
         self.data = mujoco.MjData(self.model)
         self.decimation = int(cfg["sim"]["decimation"])
-        self.motor = MotorParams.from_config(cfg["control"], 12, 4)
         m = self.model
-        from curiosity_rl.envs import constants as C
-
         self.qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
-        self.dadr = np.array([m.jnt_dofadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
-        self.default = np.array([cfg["control"]["default_joint_pos"][j] for j in C.LEG_JOINTS] + [0.0] * 4)
+        self.default = np.array([cfg["control"]["default_joint_pos"][j] for j in C.LEG_JOINTS])
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (m.nq + m.nv,), np.float64)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (16,), np.float32)
 
@@ -87,16 +86,14 @@ class SingleMujocoEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[self.qadr] = self.default
+        self.data.qpos[self.qadr[:12]] = self.default
         mujoco.mj_forward(self.model, self.data)
         return self._obs(), {}
 
     def step(self, action):
-        pos_target = self.default + np.concatenate([0.5 * action[:12], np.zeros(4)])
-        vel_target = np.concatenate([np.zeros(12), 10.0 * action[12:]])
+        self.data.ctrl[:12] = self.default + 0.5 * action[:12]
+        self.data.ctrl[12:] = 10.0 * action[12:]
         for _ in range(self.decimation):
-            self.data.ctrl[:] = motor_torque(pos_target[None], vel_target[None], self.data.qpos[self.qadr][None],
-                                             self.data.qvel[self.dadr][None], self.motor)[0]
             mujoco.mj_step(self.model, self.data)
         fallen = bool(self.data.qpos[2] < 0.25 or not np.isfinite(self.data.qpos).all())
         return self._obs(), 0.0, fallen, False, {}
@@ -131,15 +128,18 @@ def main() -> None:
     best_gym = max(gym_rates.values())
     for n, rate in gym_rates.items():
         print(f"gymnasium AsyncVectorEnv, {n} processes: {rate:,.0f} env steps/s")
-    print("\n| envs | raw Batch.step (steps/s) | env.step (steps/s) | env / raw | env / best gymnasium |")
-    print("|---:|---:|---:|---:|---:|")
+    print("\n| envs | raw Batch.step | env.step (native PD) | env / raw | env / best gymnasium "
+          "| env.step (dc_motor) | dc_motor / raw |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
     for n in args.num_envs:
-        raw_rates, env_rates = [], []
-        for _ in range(args.repeats):  # interleaved, so that slow phases of the machine hit both
-            raw_rates.append(bench_raw(n, args.steps, args.seed))
-            env_rates.append(bench_env(n, args.steps, args.seed))
-        raw, env = max(raw_rates), max(env_rates)
-        print(f"| {n} | {raw:,.0f} | {env:,.0f} | {env / raw:.2f} | {env / best_gym:.2f} |", flush=True)
+        rates = {"raw": [], "native": [], "dc_motor": []}
+        for _ in range(args.repeats):  # interleaved, so that slow phases of the machine hit all three
+            rates["raw"].append(bench_raw(n, args.steps, args.seed))
+            rates["native"].append(bench_env(n, args.steps, args.seed, "native"))
+            rates["dc_motor"].append(bench_env(n, args.steps, args.seed, "dc_motor"))
+        raw, env, dc = (max(rates[k]) for k in ("raw", "native", "dc_motor"))
+        print(f"| {n} | {raw:,.0f} | {env:,.0f} | {env / raw:.2f} | {env / best_gym:.2f} | {dc:,.0f} | {dc / raw:.2f} |",
+              flush=True)
 
 
 if __name__ == "__main__":

@@ -105,3 +105,67 @@ env:
       dense_right_wheel_package: 0.0   # A.3.1 dense baseline (package)
       dense_left_wheel_package: 0.0
       dense_package_bin: 0.0
+
+# RND (paper 2.1, 3.3, 4.1 "RND Evaluation"): target 1 hidden layer of 5, predictor 2 of 5, 1 output;
+# curiosity-state normalisation on, reward normalisation off. rsl_rl multiplies the weight by step_dt.
+rnd:
+  enabled: true
+  state: curiosity               # curiosity (the task's curiosity state) | full_obs (whole policy observation)
+  weight: 100.0                  # Table 1, "cw"
+  weight_schedule: null          # rsl_rl's schedule dict, e.g. {mode: linear, initial_step: 0, final_step: 1000, final_value: 0}
+  predictor_hidden_dims: [5, 5]
+  target_hidden_dims: [5]
+  num_outputs: 1
+  activation: elu
+  learning_rate: 1.0e-3
+  state_normalization: true
+  reward_normalization: false
+
+# Reward schedule of A.1: standing and shaping terms scaled by discovery_scale for discovery_iterations,
+# then ramped linearly to 1 over ramp_iterations. The paper uses it for the package task only.
+schedule:
+  enabled: false
+  discovery_iterations: 1000
+  ramp_iterations: 500
+  discovery_scale: 0.1
+  groups: [standing, shaping]
+
+# rsl_rl OnPolicyRunner config, in rsl_rl's own schema (obs_groups and algorithm.rnd_cfg are filled in
+# from the rnd section by curiosity_rl.train).
+train:
+  num_steps_per_env: 24
+  save_interval: 100
+  check_for_nan: true
+  actor:
+    class_name: MLPModel
+    hidden_dims: [256, 128, 64]
+    activation: elu
+    obs_normalization: true      # paper 3.2: observations are empirically normalised
+    distribution_cfg:
+      class_name: GaussianDistribution
+      init_std: 1.0
+  critic:
+    class_name: MLPModel
+    hidden_dims: [256, 128, 64]
+    activation: elu
+    obs_normalization: true
+  algorithm:
+    class_name: PPO
+    learning_rate: 1.0e-3
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    clip_param: 0.2
+    gamma: 0.99
+    lam: 0.95
+    value_loss_coef: 1.0
+    entropy_coef: 0.005
+    max_grad_norm: 1.0
+    use_clipped_value_loss: true
+    schedule: adaptive
+    desired_kl: 0.01
+
+run:
+  max_iterations: 2000           # A.1: 2000 policy updates
+  device: cpu
+  torch_threads: 2
+  init_at_random_ep_len: true

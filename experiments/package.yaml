@@ -11,3 +11,5 @@ env:
       package_delivered: 1.0
       table_contact_force: 1.0e-5
       package_velocity: 1.0e-2
+schedule:
+  enabled: true                  # A.1: discovery phase (x0.1 for 1000 iterations), then a 500-iteration ramp

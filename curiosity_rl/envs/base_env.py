@@ -12,6 +12,7 @@ substep, i.e. 5 ms behind, as after any mj_step: recomputing them costs ~10% thr
 from __future__ import annotations
 
 import copy
+import time
 
 import gymnasium as gym
 import mujoco
@@ -33,7 +34,7 @@ from curiosity_rl.envs.observations import (
     wheel_angle_features,
 )
 from curiosity_rl.envs.randomization import check_mean_range, uniform_mean_range
-from curiosity_rl.envs.rewards import RewardManager
+from curiosity_rl.envs.rewards import REWARD_GROUPS, RewardManager, schedule_scale
 from curiosity_rl.envs.scene import build_model
 
 
@@ -91,6 +92,7 @@ class LocoManipEnv(VecEnv):
         params = {k: v for k, v in rcfg.items() if k != "weights"}
         params.update(self._task_reward_params())
         self.rewards = RewardManager(rcfg["weights"], self.task_kind, params, self.step_dt, self.num_envs)
+        self._setup_schedule()
         self._standing_cos = np.cos(np.deg2rad(float(rcfg["standing_fraction_upright_deg"])))
         self._standing_height = float(rcfg["standing_fraction_height"])
 
@@ -114,6 +116,29 @@ class LocoManipEnv(VecEnv):
             check_mean_range(name, rand[name])
         for name in ("door_tau_const", "door_stiffness", "door_damping"):
             check_mean_range(name, rand[name], vector_len=2)
+
+    def _setup_schedule(self) -> None:
+        """The reward schedule (top-level `schedule` section) counts learning iterations in policy steps."""
+        self.schedule = self.cfg.get("schedule", {"enabled": False})
+        if self.schedule["enabled"]:
+            unknown = sorted(set(self.schedule["groups"]) - set(REWARD_GROUPS))
+            if unknown:
+                raise ValueError(f"schedule.groups: unknown groups {unknown}; known groups: {list(REWARD_GROUPS)}")
+        self.steps_per_iteration = int(self.cfg.get("train", {}).get("num_steps_per_env", 24))
+        self.common_step_counter = 0  # policy steps since the start of training (set on resume)
+        self._apply_schedule()
+
+    def set_learning_iteration(self, iteration: int) -> None:
+        """Continue the reward schedule from a learning iteration (on resume)."""
+        self.common_step_counter = int(iteration) * self.steps_per_iteration
+        self._apply_schedule()
+
+    def _apply_schedule(self) -> None:
+        if not self.schedule["enabled"]:
+            return
+        self.schedule_scale = schedule_scale(self.common_step_counter // self.steps_per_iteration, self.schedule)
+        for group in self.schedule["groups"]:
+            self.rewards.set_group_scale(group, self.schedule_scale)
 
     def _setup_robot(self, control: dict) -> None:
         m = self.model
@@ -190,7 +215,11 @@ class LocoManipEnv(VecEnv):
         Returns:
             observations, rewards (num_envs,), dones (num_envs,), extras with "time_outs" and "log".
         """
+        start = time.perf_counter()
         actions = self._validate_actions(actions)
+        self.common_step_counter += 1
+        if self.common_step_counter % self.steps_per_iteration == 0:
+            self._apply_schedule()
         self.prev_actions[:] = self.actions
         self.actions[:] = np.clip(actions, -self.action_clip, self.action_clip)
         pos_target = self.default_joint_pos.copy() + np.zeros((self.num_envs, 1))
@@ -229,6 +258,9 @@ class LocoManipEnv(VecEnv):
         # Without resets this step the base frames of `state` are still current.
         frames = None if done_ids.size else (state["base_pos"], state["base_mat"])
         self._obs = self._compute_observations(frames)
+        log["Perf/env_step_ms"] = 1e3 * (time.perf_counter() - start)
+        if self.schedule["enabled"]:
+            log["Metrics/reward_schedule_scale"] = self.schedule_scale
         extras = {"time_outs": torch.from_numpy(time_outs & ~terminated).to(self.device), "log": log}
         return (self._obs, torch.from_numpy(rewards.astype(np.float32)).to(self.device),
                 torch.from_numpy(dones).to(self.device, torch.long), extras)

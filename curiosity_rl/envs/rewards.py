@@ -180,3 +180,18 @@ class RewardManager:
             log[f"Episode_Reward/{name}"] = float(np.mean(sums[env_ids]) / episode_length_s)
             sums[env_ids] = 0.0
         return log
+
+
+def schedule_scale(iteration: int, schedule: dict) -> float:
+    """Scale of the scheduled reward groups at a learning iteration (A.1's discovery and shaping phases).
+
+    `schedule`: {enabled, discovery_iterations, ramp_iterations, discovery_scale, groups}.
+    """
+    if not schedule["enabled"]:
+        return 1.0
+    start, ramp, low = int(schedule["discovery_iterations"]), int(schedule["ramp_iterations"]), float(schedule["discovery_scale"])
+    if iteration < start:
+        return low
+    if ramp <= 0 or iteration >= start + ramp:
+        return 1.0
+    return low + (1.0 - low) * (iteration - start) / ramp

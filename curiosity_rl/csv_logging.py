@@ -1,0 +1,135 @@
+"""CSV logging for rsl_rl, no tensorboard: `metrics.csv` with one row per learning iteration.
+
+`CsvLogWriter` is an rsl_rl `LogWriter` (plugged in as cfg["logger"] = {"class_name":
+"curiosity_rl.csv_logging:CsvLogWriter"}); it collects the scalars rsl_rl logs for an iteration.
+`ProgressLogger` replaces rsl_rl's console block by one progress line and closes each CSV row.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import datetime
+import io
+import os
+import time
+from pathlib import Path
+
+from rsl_rl.utils.log_writer import LogWriter
+from rsl_rl.utils.logger import Logger
+
+FIXED_COLUMNS = ("iteration", "env_steps", "wall_s")
+METRICS_FILE = "metrics.csv"
+
+
+class CsvLogWriter(LogWriter):
+    """Appends one row per iteration to `<log_dir>/metrics.csv`, flushed at once.
+
+    A column that appears mid-run (a term logged only once its first episode ended) makes the writer
+    rewrite the file with the widened header, atomically, so earlier rows keep their values.
+    """
+
+    def __init__(self, log_dir: str, **kwargs):
+        if kwargs:
+            raise ValueError(f"CsvLogWriter takes no options, got {sorted(kwargs)}")
+        self.path = Path(log_dir) / METRICS_FILE
+        self.columns: list[str] = list(FIXED_COLUMNS)
+        self.row: dict[str, float] = {}
+        if self.path.exists():
+            with self.path.open(newline="") as f:
+                header = next(csv.reader(f), None)
+            if header:
+                self.columns = header
+
+    def add_scalar(self, tag: str, scalar_value, global_step: int) -> None:
+        if tag.endswith("/time"):  # rsl_rl's wall-clock-indexed duplicates of per-iteration values
+            return
+        self.row[tag] = float(scalar_value)
+
+    def end_iteration(self, iteration: int, env_steps: int, wall_s: float) -> dict:
+        """Write the collected row; returns it."""
+        row = {"iteration": iteration, "env_steps": env_steps, "wall_s": round(wall_s, 3), **self.row}
+        self.row = {}
+        new_columns = [key for key in row if key not in self.columns]
+        if new_columns:
+            self.columns += new_columns
+            self._rewrite_with_header()
+        write_header = not self.path.exists() or self.path.stat().st_size == 0
+        with self.path.open("a", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=self.columns)
+            if write_header:
+                writer.writeheader()
+            writer.writerow(row)
+            f.flush()
+            os.fsync(f.fileno())
+        return row
+
+    def _rewrite_with_header(self) -> None:
+        if not self.path.exists():
+            return
+        rows = read_metrics(self.path)
+        tmp = self.path.with_suffix(".csv.tmp")
+        with tmp.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=self.columns)
+            writer.writeheader()
+            writer.writerows(rows)
+        os.replace(tmp, self.path)
+
+    def truncate_after(self, iteration: int) -> int:
+        """Drop rows newer than `iteration` (work lost since that checkpoint); returns how many."""
+        if not self.path.exists():
+            return 0
+        rows = read_metrics(self.path)
+        kept = [r for r in rows if int(float(r["iteration"])) <= iteration]
+        if len(kept) != len(rows):
+            tmp = self.path.with_suffix(".csv.tmp")
+            with tmp.open("w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=self.columns)
+                writer.writeheader()
+                writer.writerows(kept)
+            os.replace(tmp, self.path)
+        return len(rows) - len(kept)
+
+    def last_wall_s(self) -> float:
+        rows = read_metrics(self.path) if self.path.exists() else []
+        return float(rows[-1]["wall_s"]) if rows else 0.0
+
+
+def read_metrics(path: str | Path) -> list[dict]:
+    """Rows of a metrics.csv as dicts of strings."""
+    with Path(path).open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class ProgressLogger(Logger):
+    """rsl_rl's Logger with one console line per iteration and a CSV row per iteration."""
+
+    def __init__(self, *args, label: str = "", wall_offset_s: float = 0.0, **kwargs):
+        super().__init__(*args, **kwargs)
+        # Record the git state of this project rather than that of the installed rsl_rl.
+        self.git_status_repos = [str(Path(__file__).resolve().parent)]
+        self.label = label
+        self.wall_offset_s = wall_offset_s
+        self.start_time = time.time()
+
+    def log(self, it: int, start_it: int, total_it: int, collect_time: float, learn_time: float, **kwargs) -> None:
+        if self.writer is None:
+            return
+        with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl's multi-line block
+            super().log(it=it, start_it=start_it, total_it=total_it, collect_time=collect_time,
+                        learn_time=learn_time, **kwargs)
+        steps_per_it = self.cfg["num_steps_per_env"] * self.num_envs * self.gpu_world_size
+        wall = self.wall_offset_s + time.time() - self.start_time
+        row = self.writer.end_iteration(it, env_steps=(it + 1) * steps_per_it, wall_s=wall)
+        done = it + 1 - start_it
+        eta = (time.time() - self.start_time) / done * (total_it - start_it - done)
+
+        def fmt(key: str, spec: str = ".3f") -> str:
+            return format(row[key], spec) if key in row else "-"
+
+        print(f"{self.label} it {it + 1}/{total_it} | reward {fmt('Train/mean_reward', '.2f')} | "
+              f"success {fmt('Metrics/success_rate', '.2f')} | intrinsic {fmt('Rnd/mean_intrinsic_reward')} | "
+              f"standing {fmt('Metrics/standing_fraction', '.2f')} | "
+              f"{steps_per_it / (collect_time + learn_time):,.0f} steps/s "
+              f"(collect {collect_time:.1f} s, learn {learn_time:.1f} s) | "
+              f"ETA {datetime.timedelta(seconds=int(eta))}", flush=True)

@@ -1,0 +1,153 @@
+"""Training entry point: runs, CSV, checkpoints, resume, config errors, RND state."""
+
+import csv
+
+import pytest
+
+from curiosity_rl import train as T
+from curiosity_rl.config import ConfigError
+
+TINY = ["--num-envs", "4", "--set", "train.num_steps_per_env=4", "--set", "train.save_interval=1",
+        "--set", "train.actor.hidden_dims=[8]", "--set", "train.critic.hidden_dims=[8]",
+        "--set", "train.algorithm.num_mini_batches=1", "--set", "train.algorithm.num_learning_epochs=1"]
+
+
+def _run(tmp_path, *args):
+    return T.main(["--run-dir", str(tmp_path), *TINY, *args])
+
+
+def _rows(run_dir):
+    with open(run_dir / "metrics.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("task", ["push_door", "pull_door", "package"])
+@pytest.mark.parametrize("reward", ["curiosity", "sparse", "dense"])
+def test_two_iterations_every_task_and_reward(tmp_path, task, reward):
+    assert _run(tmp_path, "--task", task, "--reward", reward, "--max-iterations", "2") == 0
+    name = "curiosity_cw100_seed0" if reward == "curiosity" else f"{reward}_seed0"
+    run_dir = tmp_path / task / name
+    rows = _rows(run_dir)
+    assert [r["iteration"] for r in rows] == ["0", "1"]
+    assert (run_dir / "config.yaml").exists() and (run_dir / "policy.onnx").exists()
+    assert ("Loss/rnd" in rows[0]) == (reward == "curiosity")  # RND trained only with curiosity
+
+
+class TestRunDirectory:
+    def test_csv_columns_checkpoint_and_onnx(self, tmp_path):
+        # 0.1 s episodes, so that episodes end and the per-episode columns appear.
+        assert _run(tmp_path, "--task", "push_door", "--max-iterations", "3", "--cw", "50", "--seed", "3",
+                    "--set", "env.episode_length_s=0.1") == 0
+        run_dir = tmp_path / "push_door" / "curiosity_cw50_seed3"
+        rows = _rows(run_dir)
+        assert len(rows) == 3
+        for column in ("iteration", "env_steps", "wall_s", "Train/mean_reward", "Rnd/mean_extrinsic_reward",
+                       "Rnd/mean_intrinsic_reward", "Rnd/weight", "Metrics/success_rate", "Episode_Reward/height",
+                       "Loss/surrogate", "Loss/rnd", "Loss/learning_rate", "Policy/mean_std",
+                       "Metrics/standing_fraction"):
+            assert column in rows[0], column
+        assert [int(r["env_steps"]) for r in rows] == [16, 32, 48]
+        assert float(rows[0]["Rnd/weight"]) == pytest.approx(50 * 0.02)
+        assert (run_dir / "model_2.pt").exists() and (run_dir / "policy.onnx").exists()
+
+    def test_resume_continues_iterations_and_appends_csv(self, tmp_path):
+        args = ["--task", "push_door", "--reward", "sparse"]
+        assert _run(tmp_path, *args, "--max-iterations", "2") == 0
+        run_dir = tmp_path / "push_door" / "sparse_seed0"
+        first = _rows(run_dir)
+        assert _run(tmp_path, *args, "--max-iterations", "4", "--resume") == 0
+        rows = _rows(run_dir)
+        assert [r["iteration"] for r in rows] == ["0", "1", "2", "3"]
+        assert rows[:2] == first  # appended, not overwritten
+        assert float(rows[2]["wall_s"]) >= float(rows[1]["wall_s"])
+        assert (run_dir / "model_3.pt").exists()
+
+    def test_existing_run_is_not_overwritten(self, tmp_path, capsys):
+        args = ["--task", "push_door", "--reward", "sparse", "--max-iterations", "1"]
+        assert _run(tmp_path, *args) == 0
+        assert _run(tmp_path, *args) == 2
+        assert "pass --resume" in capsys.readouterr().err
+
+    def test_resume_with_a_different_config_is_refused(self, tmp_path, capsys):
+        args = ["--task", "push_door", "--reward", "sparse", "--max-iterations", "1"]
+        assert _run(tmp_path, *args) == 0
+        assert _run(tmp_path, *args, "--resume", "--set", "env.rewards.weights.height=0.3") == 2
+        assert "env.rewards.weights.height" in capsys.readouterr().err
+
+    def test_resume_without_run(self, tmp_path, capsys):
+        assert _run(tmp_path, "--task", "push_door", "--max-iterations", "1", "--resume") == 2
+        assert "no run to resume" in capsys.readouterr().err
+
+
+class TestCsvWriter:
+    def test_new_column_mid_run_rewrites_header(self, tmp_path):
+        from curiosity_rl.csv_logging import CsvLogWriter, read_metrics
+
+        w = CsvLogWriter(str(tmp_path))
+        w.add_scalar("a", 1.0, 0)
+        w.end_iteration(0, 10, 1.0)
+        w.add_scalar("a", 2.0, 1)
+        w.add_scalar("b", 5.0, 1)
+        w.end_iteration(1, 20, 2.0)
+        rows = read_metrics(tmp_path / "metrics.csv")
+        assert rows[0]["a"] == "1.0" and rows[0]["b"] == "" and rows[1]["b"] == "5.0"
+        w2 = CsvLogWriter(str(tmp_path))  # reopened on resume: keeps the header, appends
+        w2.add_scalar("b", 6.0, 2)
+        w2.end_iteration(2, 30, 3.0)
+        assert [r["iteration"] for r in read_metrics(tmp_path / "metrics.csv")] == ["0", "1", "2"]
+
+
+class TestConfig:
+    def test_unknown_set_key(self, tmp_path, capsys):
+        assert _run(tmp_path, "--task", "push_door", "--set", "train.algoritm.gamma=0.9") == 2
+        assert "unknown key 'train.algoritm'" in capsys.readouterr().err
+
+    def test_unknown_task(self, tmp_path):
+        with pytest.raises(SystemExit):
+            T.main(["--task", "open_window"])
+
+    def test_cw_with_sparse_is_an_error(self):
+        args = T.build_parser().parse_args(["--task", "push_door", "--reward", "sparse", "--cw", "50"])
+        with pytest.raises(ConfigError, match="applies to --reward curiosity only"):
+            T.resolve_config(args)
+
+    def test_rnd_state_is_the_curiosity_state(self):
+        args = T.build_parser().parse_args(["--task", "push_door"])
+        train_cfg = T.train_cfg_for_rsl_rl(T.resolve_config(args))
+        assert train_cfg["obs_groups"]["rnd_state"] == ["rnd_state"]
+        assert train_cfg["algorithm"]["rnd_cfg"]["predictor_hidden_dims"] == [5, 5]
+        assert train_cfg["algorithm"]["rnd_cfg"]["target_hidden_dims"] == [5]
+        assert train_cfg["algorithm"]["rnd_cfg"]["reward_normalization"] is False
+
+    def test_full_obs_rnd(self):
+        args = T.build_parser().parse_args(["--task", "push_door", "--overlay", "experiments/ablations/full_obs_rnd.yaml"])
+        assert T.train_cfg_for_rsl_rl(T.resolve_config(args))["obs_groups"]["rnd_state"] == ["policy"]
+
+    def test_sparse_has_no_rnd(self):
+        args = T.build_parser().parse_args(["--task", "package", "--reward", "sparse"])
+        train_cfg = T.train_cfg_for_rsl_rl(T.resolve_config(args))
+        assert "rnd_cfg" not in train_cfg["algorithm"] and "rnd_state" not in train_cfg["obs_groups"]
+
+    def test_dense_weights_per_task_kind(self):
+        door = T.resolve_config(T.build_parser().parse_args(["--task", "pull_door", "--reward", "dense"]))
+        assert door["env"]["rewards"]["weights"]["dense_hinge_angle"] > 0 and not door["rnd"]["enabled"]
+        pkg = T.resolve_config(T.build_parser().parse_args(["--task", "package", "--reward", "dense"]))
+        assert pkg["env"]["rewards"]["weights"]["dense_package_bin"] > 0
+
+
+class TestSchedule:
+    def test_schedule_scale(self):
+        from curiosity_rl.envs.rewards import schedule_scale
+
+        s = {"enabled": True, "discovery_iterations": 1000, "ramp_iterations": 500, "discovery_scale": 0.1}
+        assert [schedule_scale(i, s) for i in (0, 999, 1000, 1250, 1500, 3000)] == pytest.approx(
+            [0.1, 0.1, 0.1, 0.55, 1.0, 1.0])
+        assert schedule_scale(0, {**s, "enabled": False}) == 1.0
+
+    def test_env_applies_schedule_to_standing_and_shaping(self):
+        from curiosity_rl.envs import make
+
+        env = make("package", 2, seed=0)
+        assert env.rewards.group_scale == {"task": 1.0, "standing": 0.1, "shaping": 0.1, "dense": 1.0}
+        env.set_learning_iteration(1250)
+        assert env.rewards.group_scale["standing"] == pytest.approx(0.55)
