@@ -42,6 +42,12 @@ env:
       RH_KFE: 0.8
   spawn:
     clearance: 0.01              # m between the lowest wheel and the floor at reset
+    biped_fraction: 0.0          # fraction of resets that start on the hind wheels (base x-axis up)
+    biped_joint_pos:             # joints that differ from default_joint_pos in the biped spawn pose
+      LH_HFE: 1.5708             # hind legs straight along the base's -x axis
+      LH_KFE: 0.0
+      RH_HFE: 1.5708
+      RH_KFE: 0.0
   randomization:                 # Table 3: [mean, range]; each value is drawn from U(mean - range/2, mean + range/2)
     friction: [0.75, 0.75]
     base_xy: [0.0, 0.6]          # m, x and y independently

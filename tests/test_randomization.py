@@ -74,3 +74,22 @@ class TestHelpers:
     def test_malformed_yaml_entry_rejected_by_env(self):
         with pytest.raises(ValueError, match="randomization.base_yaw"):
             make("push_door", 2, randomization={"base_yaw": [0.0, -1.0]})
+
+
+class TestBipedSpawn:
+    def test_biped_spawn_stands_on_hind_wheels(self):
+        env = make("push_door", 8, seed=0, spawn={"biped_fraction": 1.0}, randomization={"joint_deviation": [0.0, 0.0]})
+        state = env._step_state()
+        assert state["base_x_up"] == pytest.approx(np.ones(8), abs=1e-6)
+        assert np.all(env._standing(state))
+        lowest = env.xpos[:, env.wheel_ids, 2].min(axis=1) - 0.1
+        assert lowest == pytest.approx(np.full(8, 0.01), abs=1e-6)
+
+    def test_biped_fraction_mixes_spawns(self):
+        env = make("push_door", 400, seed=0, spawn={"biped_fraction": 0.25})
+        upright = env._step_state()["base_x_up"] > 0.5
+        assert 0.15 < upright.mean() < 0.35
+
+    def test_invalid_fraction(self):
+        with pytest.raises(ValueError, match="spawn.biped_fraction"):
+            make("push_door", 2, spawn={"biped_fraction": 1.5})

@@ -23,7 +23,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from curiosity_rl.envs import constants as C
-from curiosity_rl.envs.math_utils import quat_to_mat, yaw_quat
+from curiosity_rl.envs.math_utils import quat_mul, quat_to_mat, yaw_quat
 from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
 from curiosity_rl.envs.observations import (
     ROBOT_OBS_DIM,
@@ -163,6 +163,18 @@ class LocoManipEnv(VecEnv):
             raise ValueError(f"control.default_joint_pos: missing joints {missing}, unknown joints {extra}; "
                              f"expected exactly {list(C.LEG_JOINTS)}")
         self.default_joint_pos = np.array([float(defaults[j]) for j in C.LEG_JOINTS] + [0.0] * 4)
+        spawn = self.env_cfg["spawn"]
+        self.biped_fraction = float(spawn["biped_fraction"])
+        if not 0.0 <= self.biped_fraction <= 1.0:
+            raise ValueError(f"spawn.biped_fraction must lie in [0, 1], got {self.biped_fraction}")
+        biped = spawn["biped_joint_pos"]
+        unknown = sorted(set(biped) - set(C.LEG_JOINTS))
+        if unknown:
+            raise ValueError(f"spawn.biped_joint_pos: unknown joints {unknown}; known joints: {list(C.LEG_JOINTS)}")
+        # The biped spawn pose: the default pose with the joints that spawn.biped_joint_pos names replaced.
+        self.biped_joint_pos = self.default_joint_pos.copy()
+        for joint, value in biped.items():
+            self.biped_joint_pos[C.ACTUATED_JOINTS.index(joint)] = float(value)
         self.base_qadr = m.jnt_qposadr[m.joint(C.BASE_FREE_JOINT).id]
         self.base_dadr = m.jnt_dofadr[m.joint(C.BASE_FREE_JOINT).id]
         self.base_id = m.body(C.BASE_BODY).id
@@ -404,8 +416,13 @@ class LocoManipEnv(VecEnv):
 
         qpos = self.qpos[ids]
         qpos[:, self.base_qadr: self.base_qadr + 2] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
-        qpos[:, self.base_qadr + 3: self.base_qadr + 7] = yaw_quat(uniform_mean_range(self.rng, rand["base_yaw"], n))
-        qpos[:, self.act_qadr] = self._sample_joint_positions(n)
+        yaw = yaw_quat(uniform_mean_range(self.rng, rand["base_yaw"], n))
+        # A fraction of the envs (spawn.biped_fraction) starts on its hind wheels, base x-axis up.
+        biped = self.rng.random(n) < self.biped_fraction
+        pitch_up = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])
+        qpos[:, self.base_qadr + 3: self.base_qadr + 7] = np.where(biped[:, None], quat_mul(yaw, pitch_up[None]), yaw)
+        spawn_pose = np.where(biped[:, None], self.biped_joint_pos, self.default_joint_pos)
+        qpos[:, self.act_qadr] = self._sample_joint_positions(spawn_pose)
         self._task_reset_state(ids, qpos)
         self.qpos[ids] = qpos
         self.qvel[ids] = 0.0
@@ -416,7 +433,8 @@ class LocoManipEnv(VecEnv):
             colliding = ids[(self.sensordata[ids][:, self.collision_sensor_adr] > 0).any(axis=1)]
             if colliding.size == 0:
                 break
-            self.qpos[colliding[:, None], self.act_qadr] = self._sample_joint_positions(colliding.size)
+            redraw = np.isin(ids, colliding)
+            self.qpos[colliding[:, None], self.act_qadr] = self._sample_joint_positions(spawn_pose[redraw])
             self.batch.forward(colliding, stage=mujoco.mjtStage.mjSTAGE_POS)
         # Lower the robot until its lowest wheel is `clearance` above the floor.
         lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
@@ -432,10 +450,11 @@ class LocoManipEnv(VecEnv):
     _SPAWN_REDRAWS = 10
     _MAX_ABS_QVEL = 1.0e3  # rad/s or m/s: far beyond anything physical here; larger means divergence
 
-    def _sample_joint_positions(self, n: int) -> np.ndarray:
-        """(n, 16) default joint positions plus Table 3's deviation, clipped to the joint ranges."""
+    def _sample_joint_positions(self, spawn_pose: np.ndarray) -> np.ndarray:
+        """(n, 16) spawn poses plus Table 3's deviation, clipped to the joint ranges."""
         rand = self.env_cfg["randomization"]
-        joints = self.default_joint_pos + uniform_mean_range(self.rng, rand["joint_deviation"], (n, self.num_actions))
+        deviation = uniform_mean_range(self.rng, rand["joint_deviation"], (spawn_pose.shape[0], self.num_actions))
+        joints = spawn_pose + deviation
         return np.where(self.act_limited, np.clip(joints, self.act_range[:, 0], self.act_range[:, 1]), joints)
 
     # ------------------------------------------------------------------ task hooks

@@ -36,3 +36,13 @@ def yaw_quat(yaw: np.ndarray) -> np.ndarray:
 def rotate_inverse(mat: np.ndarray, vec: np.ndarray) -> np.ndarray:
     """Express world vectors in a frame: (N, 3, 3) frames, (N, 3) vectors -> (N, 3) R^T v."""
     return np.einsum("nji,nj->ni", mat, vec)
+
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products a * b of (N, 4) quaternions (w first): rotate by b, then by a."""
+    aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz,
+                     aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw], axis=-1)
