@@ -18,6 +18,7 @@ setup(
         "rerun-sdk>=0.41,<0.42",
         "imageio[ffmpeg]",
         "onnx",
+        "matplotlib>=3.8",
     ],
     extras_require={"dev": ["pytest"]},
 )

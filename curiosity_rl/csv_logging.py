@@ -32,6 +32,7 @@ class CsvLogWriter(LogWriter):
     def __init__(self, log_dir: str, **kwargs):
         if kwargs:
             raise ValueError(f"CsvLogWriter takes no options, got {sorted(kwargs)}")
+        Path(log_dir).mkdir(parents=True, exist_ok=True)
         self.path = Path(log_dir) / METRICS_FILE
         self.columns: list[str] = list(FIXED_COLUMNS)
         self.row: dict[str, float] = {}
