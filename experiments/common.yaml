@@ -27,7 +27,7 @@ env:
     wheel_torque_limit: 20.0     # N m
     wheel_saturation_torque: 30.0
     wheel_velocity_limit: 40.0   # rad/s (4 m/s at the rim)
-    default_joint_pos:           # quadruped stance, rad; knees point towards the body centre
+    default_joint_pos:           # action centre (leg targets = default + scale * action), rad; the quadruped stance
       LF_HAA: 0.0
       LF_HFE: 0.4
       LF_KFE: -0.8
@@ -43,9 +43,30 @@ env:
   spawn:
     clearance: 0.01              # m between the lowest wheel and the floor at reset
     biped_fraction: 0.0          # fraction of resets that start on the hind wheels (base x-axis up)
-    biped_joint_pos:             # joints that differ from default_joint_pos in the biped spawn pose
-      LH_HFE: 1.5708             # hind legs straight along the base's -x axis
+    quadruped_joint_pos:         # the quadruped spawn pose (Table 3's joint deviation is added to it)
+      LF_HAA: 0.0
+      LF_HFE: 0.4
+      LF_KFE: -0.8
+      RF_HAA: 0.0
+      RF_HFE: 0.4
+      RF_KFE: -0.8
+      LH_HAA: 0.0
+      LH_HFE: -0.4
+      LH_KFE: 0.8
+      RH_HAA: 0.0
+      RH_HFE: -0.4
+      RH_KFE: 0.8
+    biped_joint_pos:             # the biped spawn pose: hind legs straight along the base's -x axis
+      LF_HAA: 0.0
+      LF_HFE: 0.4
+      LF_KFE: -0.8
+      RF_HAA: 0.0
+      RF_HFE: 0.4
+      RF_KFE: -0.8
+      LH_HAA: 0.0
+      LH_HFE: 1.5708
       LH_KFE: 0.0
+      RH_HAA: 0.0
       RH_HFE: 1.5708
       RH_KFE: 0.0
   randomization:                 # Table 3: [mean, range]; each value is drawn from U(mean - range/2, mean + range/2)

@@ -156,25 +156,13 @@ class LocoManipEnv(VecEnv):
         self.act_dadr = np.array([m.jnt_dofadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
         self.act_range = np.array([m.jnt_range[m.joint(j).id] for j in C.ACTUATED_JOINTS])
         self.act_limited = np.array([bool(m.jnt_limited[m.joint(j).id]) for j in C.ACTUATED_JOINTS])
-        defaults = control["default_joint_pos"]
-        missing = sorted(set(C.LEG_JOINTS) - set(defaults))
-        extra = sorted(set(defaults) - set(C.LEG_JOINTS))
-        if missing or extra:
-            raise ValueError(f"control.default_joint_pos: missing joints {missing}, unknown joints {extra}; "
-                             f"expected exactly {list(C.LEG_JOINTS)}")
-        self.default_joint_pos = np.array([float(defaults[j]) for j in C.LEG_JOINTS] + [0.0] * 4)
+        self.default_joint_pos = self._leg_pose(control["default_joint_pos"], "control.default_joint_pos")
         spawn = self.env_cfg["spawn"]
         self.biped_fraction = float(spawn["biped_fraction"])
         if not 0.0 <= self.biped_fraction <= 1.0:
             raise ValueError(f"spawn.biped_fraction must lie in [0, 1], got {self.biped_fraction}")
-        biped = spawn["biped_joint_pos"]
-        unknown = sorted(set(biped) - set(C.LEG_JOINTS))
-        if unknown:
-            raise ValueError(f"spawn.biped_joint_pos: unknown joints {unknown}; known joints: {list(C.LEG_JOINTS)}")
-        # The biped spawn pose: the default pose with the joints that spawn.biped_joint_pos names replaced.
-        self.biped_joint_pos = self.default_joint_pos.copy()
-        for joint, value in biped.items():
-            self.biped_joint_pos[C.ACTUATED_JOINTS.index(joint)] = float(value)
+        self.quadruped_joint_pos = self._leg_pose(spawn["quadruped_joint_pos"], "spawn.quadruped_joint_pos")
+        self.biped_joint_pos = self._leg_pose(spawn["biped_joint_pos"], "spawn.biped_joint_pos")
         self.base_qadr = m.jnt_qposadr[m.joint(C.BASE_FREE_JOINT).id]
         self.base_dadr = m.jnt_dofadr[m.joint(C.BASE_FREE_JOINT).id]
         self.base_id = m.body(C.BASE_BODY).id
@@ -194,6 +182,16 @@ class LocoManipEnv(VecEnv):
         sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
         self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
         self._sensor_adr = sensor_adr
+
+    @staticmethod
+    def _leg_pose(joints: dict, key: str) -> np.ndarray:
+        """(16,) joint positions from a YAML map of all 12 leg joints (wheels at 0)."""
+        missing = sorted(set(C.LEG_JOINTS) - set(joints))
+        extra = sorted(set(joints) - set(C.LEG_JOINTS))
+        if missing or extra:
+            raise ValueError(f"{key}: missing joints {missing}, unknown joints {extra}; "
+                             f"expected exactly {list(C.LEG_JOINTS)}")
+        return np.array([float(joints[j]) for j in C.LEG_JOINTS] + [0.0] * 4)
 
     def _bind(self) -> None:
         b = self.batch
@@ -421,7 +419,7 @@ class LocoManipEnv(VecEnv):
         biped = self.rng.random(n) < self.biped_fraction
         pitch_up = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])
         qpos[:, self.base_qadr + 3: self.base_qadr + 7] = np.where(biped[:, None], quat_mul(yaw, pitch_up[None]), yaw)
-        spawn_pose = np.where(biped[:, None], self.biped_joint_pos, self.default_joint_pos)
+        spawn_pose = np.where(biped[:, None], self.biped_joint_pos, self.quadruped_joint_pos)
         qpos[:, self.act_qadr] = self._sample_joint_positions(spawn_pose)
         self._task_reset_state(ids, qpos)
         self.qpos[ids] = qpos
