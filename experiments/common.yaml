@@ -27,22 +27,23 @@ env:
     wheel_torque_limit: 20.0     # N m
     wheel_saturation_torque: 30.0
     wheel_velocity_limit: 40.0   # rad/s (4 m/s at the rim)
-    default_joint_pos:           # action centre (leg targets = default + scale * action), rad; the quadruped stance
-      LF_HAA: 0.0
-      LF_HFE: 0.4
+    default_joint_pos:           # action centre (leg targets = default + scale * action), rad: the biped
+      LF_HAA: 0.0                # stance (hind legs straight along -x_base), so that a zero action stands
+      LF_HFE: 0.4                # (docs/results/standing.md: a quadruped centre never stood up)
       LF_KFE: -0.8
       RF_HAA: 0.0
       RF_HFE: 0.4
       RF_KFE: -0.8
       LH_HAA: 0.0
-      LH_HFE: -0.4
-      LH_KFE: 0.8
+      LH_HFE: 1.5708
+      LH_KFE: 0.0
       RH_HAA: 0.0
-      RH_HFE: -0.4
-      RH_KFE: 0.8
+      RH_HFE: 1.5708
+      RH_KFE: 0.0
   spawn:
     clearance: 0.01              # m between the lowest wheel and the floor at reset
-    biped_fraction: 0.0          # fraction of resets that start on the hind wheels (base x-axis up)
+    biped_fraction: 0.5          # fraction of resets that start on the hind wheels (base x-axis up); the
+                                 # paper spawns on four wheels, see docs/results/standing.md for why not here
     quadruped_joint_pos:         # the quadruped spawn pose (Table 3's joint deviation is added to it)
       LF_HAA: 0.0
       LF_HFE: 0.4

@@ -34,11 +34,22 @@ def env_joint(env, name: str) -> int:
     return ACTUATED_JOINTS.index(name)
 
 
+def quadruped_env(task: str, num_envs: int, **overrides):
+    """An env whose robots all spawn on four wheels and whose zero action holds that stance, so that tests
+    of mechanisms start from a quiet, known state (the defaults spawn half the robots standing)."""
+    from curiosity_rl.config import load_task_config
+
+    quadruped = load_task_config(task)["env"]["spawn"]["quadruped_joint_pos"]
+    overrides.setdefault("spawn", {})["biped_fraction"] = 0.0
+    overrides.setdefault("control", {})["default_joint_pos"] = quadruped
+    return make(task, num_envs, **overrides)
+
+
 @pytest.fixture
 def door_env():
-    return make("push_door", NUM_ENVS, seed=0, noise={"enabled": False})
+    return quadruped_env("push_door", NUM_ENVS, seed=0, noise={"enabled": False})
 
 
 @pytest.fixture
 def package_env():
-    return make("package", NUM_ENVS, seed=0, noise={"enabled": False})
+    return quadruped_env("package", NUM_ENVS, seed=0, noise={"enabled": False})

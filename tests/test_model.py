@@ -6,6 +6,7 @@ import torch
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs import make
+from tests.conftest import quadruped_env
 from curiosity_rl.envs.scene import build_model
 
 
@@ -45,7 +46,7 @@ class TestRobotModel:
 
 class TestStance:
     def test_pd_held_default_stance_neither_collapses_nor_explodes(self):
-        env = make("push_door", 4, seed=3, randomization={"joint_deviation": [0.0, 0.0]})
+        env = quadruped_env("push_door", 4, seed=3, randomization={"joint_deviation": [0.0, 0.0]})
         heights = []
         for _ in range(100):  # 2 s
             _, _, dones, _ = env.step(torch.zeros(4, 16))

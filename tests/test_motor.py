@@ -5,6 +5,7 @@ import pytest
 import torch
 
 from curiosity_rl.envs import make
+from tests.conftest import quadruped_env
 from curiosity_rl.envs.motor import MotorParams, motor_torque
 
 CONTROL = dict(leg_kp=80.0, leg_kd=2.0, leg_torque_limit=80.0, leg_saturation_torque=120.0, leg_velocity_limit=7.5,
@@ -45,7 +46,7 @@ class TestDcMotor:
 
 class TestNativePd:
     def test_actuator_force_is_clipped_pd(self):
-        env = make("push_door", 2, seed=0)
+        env = quadruped_env("push_door", 2, seed=0)
         assert env.actuator_mode == "native"
         force = env.batch.bind("actuator_force")
         q, qd = env.qpos[:, env.act_qadr], env.qvel[:, env.act_dadr]
@@ -60,7 +61,8 @@ class TestNativePd:
 
 @pytest.mark.parametrize("actuator", ["native", "dc_motor"])
 def test_both_actuator_models_hold_the_stance(actuator):
-    env = make("push_door", 4, seed=3, control={"actuator": actuator}, randomization={"joint_deviation": [0.0, 0.0]})
+    env = quadruped_env("push_door", 4, seed=3, control={"actuator": actuator},
+                        randomization={"joint_deviation": [0.0, 0.0]})
     for _ in range(50):
         _, _, dones, _ = env.step(torch.zeros(4, 16))
         assert not dones.any()

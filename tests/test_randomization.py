@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from curiosity_rl.envs import make
+from tests.conftest import quadruped_env
 from curiosity_rl.envs.randomization import check_mean_range, uniform_mean_range
 
 N = 256
@@ -11,12 +12,12 @@ N = 256
 
 @pytest.fixture(scope="module")
 def door():
-    return make("push_door", N, seed=2)
+    return quadruped_env("push_door", N, seed=2)
 
 
 @pytest.fixture(scope="module")
 def package():
-    return make("package", N, seed=2)
+    return quadruped_env("package", N, seed=2)
 
 
 def _inside(values, lo, hi, min_spread):
@@ -54,7 +55,7 @@ class TestTable3:
         assert lowest == pytest.approx(np.full(N, 0.01), abs=1e-6)
 
     def test_resets_redraw(self):
-        env = make("push_door", 8, seed=0)
+        env = quadruped_env("push_door", 8, seed=0)
         before = env.qpos[:, :2].copy()
         env._reset_envs(np.arange(8))
         assert np.all(env.qpos[:, :2] != before)

@@ -5,6 +5,7 @@ import pytest
 import torch
 
 from curiosity_rl.envs import make
+from tests.conftest import quadruped_env
 
 
 def _step(env):
@@ -22,7 +23,7 @@ class TestTerminations:
         assert not extras["time_outs"].any()
 
     def test_base_too_low(self):
-        env = make("push_door", 2, seed=0, terminations={"collision": False, "base_height_min": 1.0})  # above any quadruped spawn
+        env = quadruped_env("push_door", 2, seed=0, terminations={"collision": False, "base_height_min": 1.0})  # above any quadruped spawn
         _, _, dones, extras = _step(env)
         assert dones.all() and extras["log"]["Episode_Termination/base_low"] == 1.0
 
@@ -32,7 +33,7 @@ class TestTerminations:
             assert not dones.any()
 
     def test_time_out(self):
-        env = make("push_door", 2, seed=0, episode_length_s=0.1)  # 5 steps
+        env = quadruped_env("push_door", 2, seed=0, episode_length_s=0.1)  # 5 steps
         for i in range(4):
             _, _, dones, _ = _step(env)
             assert not dones.any()
