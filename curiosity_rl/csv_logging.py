@@ -66,9 +66,11 @@ class CsvLogWriter(LogWriter):
         return row
 
     def _rewrite_with_header(self) -> None:
-        if not self.path.exists():
-            return
-        rows = read_metrics(self.path)
+        if self.path.exists():
+            self._replace_rows(read_metrics(self.path))
+
+    def _replace_rows(self, rows: list[dict]) -> None:
+        """Rewrite the file with the current header and these rows, atomically."""
         tmp = self.path.with_suffix(".csv.tmp")
         with tmp.open("w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=self.columns)
@@ -83,12 +85,7 @@ class CsvLogWriter(LogWriter):
         rows = read_metrics(self.path)
         kept = [r for r in rows if int(float(r["iteration"])) <= iteration]
         if len(kept) != len(rows):
-            tmp = self.path.with_suffix(".csv.tmp")
-            with tmp.open("w", newline="") as f:
-                writer = csv.DictWriter(f, fieldnames=self.columns)
-                writer.writeheader()
-                writer.writerows(kept)
-            os.replace(tmp, self.path)
+            self._replace_rows(kept)
         return len(rows) - len(kept)
 
     def last_wall_s(self) -> float:

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 import torch
 
-from curiosity_rl.envs import constants as C
 from curiosity_rl.envs import make
 from tests.conftest import place_biped
 

@@ -1,6 +1,5 @@
 """Every registered task honours rsl_rl's VecEnv contract and gymnasium's spaces."""
 
-import numpy as np
 import pytest
 import torch
 from rsl_rl.env import VecEnv

@@ -5,7 +5,6 @@ import pytest
 import torch
 
 from curiosity_rl.envs import constants as C
-from curiosity_rl.envs import make
 from tests.conftest import quadruped_env
 from curiosity_rl.envs.scene import build_model
 

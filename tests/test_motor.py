@@ -5,8 +5,8 @@ import pytest
 import torch
 
 from curiosity_rl.envs import make
-from tests.conftest import quadruped_env
 from curiosity_rl.envs.motor import MotorParams, motor_torque
+from tests.conftest import quadruped_env
 
 CONTROL = dict(leg_kp=80.0, leg_kd=2.0, leg_torque_limit=80.0, leg_saturation_torque=120.0, leg_velocity_limit=7.5,
                wheel_kd=3.0, wheel_torque_limit=20.0, wheel_saturation_torque=30.0, wheel_velocity_limit=40.0)
@@ -49,7 +49,7 @@ class TestNativePd:
         env = quadruped_env("push_door", 2, seed=0)
         assert env.actuator_mode == "native"
         force = env.batch.bind("actuator_force")
-        q, qd = env.qpos[:, env.act_qadr], env.qvel[:, env.act_dadr]
+        q = env.qpos[:, env.act_qadr]
         env.ctrl[:, :12] = q[:, :12] + 0.1
         env.ctrl[:, 12:] = 2.0
         env.qvel[:, env.act_dadr] = 0.5

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 import torch
 
-from curiosity_rl.envs import make
 from curiosity_rl.envs import rewards as R
 
 PARAMS = {"success_range": (1.5, 2.1), "dense_distance_scale": 0.5, "dense_hinge_clip": 1.8}

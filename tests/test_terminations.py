@@ -1,10 +1,8 @@
 """Each termination condition, and time-outs."""
 
 import numpy as np
-import pytest
 import torch
 
-from curiosity_rl.envs import make
 from tests.conftest import quadruped_env
 
 

@@ -28,7 +28,6 @@ from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torq
 from curiosity_rl.envs.observations import (
     ROBOT_OBS_DIM,
     ROBOT_OBS_LAYOUT,
-    in_camera_frame,
     in_fov,
     noise_scale_vector,
     wheel_angle_features,
