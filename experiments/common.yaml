@@ -81,6 +81,9 @@ env:
     door_stiffness: [[0.0, 5.0], [0.0, 5.0]]     # N m / rad
     door_damping: [[25.0, 1.0], [25.0, 1.0]]     # N m s / rad
     handle_height: [1.0, 0.0]    # m; not randomised in training (A.3.3), widened by the OOD sweep
+    package_xy: [0.0, 0.0]       # m, offset of the package on the table, x and y independently (its centre
+                                 # is kept over the table top); not randomised in training (A.3.3)
+    bin_xy: [0.0, 0.0]           # m, offset of the bin, x and y independently (kept clear of the table)
   noise:                         # uniform noise U(-scale, scale) on the policy observations (A.1, [15])
     enabled: true
     lin_vel: 0.1

@@ -99,6 +99,9 @@ class LocoManipEnv(VecEnv):
         self.prev_actions = np.zeros_like(self.actions)
         self._prev_joint_vel = np.zeros((self.num_envs, self.num_actions))
         self.instability_count = 0
+        self.step_success = np.zeros(self.num_envs, dtype=bool)
+        self.spawn_xy = np.zeros((self.num_envs, 2))  # the drawn initial pose, for evaluate.py's records
+        self.spawn_yaw = np.zeros(self.num_envs)
 
         self.single_action_space = gym.spaces.Box(-self.action_clip, self.action_clip, (self.num_actions,), np.float32)
         self.reset()
@@ -111,7 +114,7 @@ class LocoManipEnv(VecEnv):
     @staticmethod
     def _validate_randomization(rand: dict) -> None:
         for name in ("friction", "base_xy", "base_yaw", "joint_deviation", "added_base_mass", "package_mass",
-                     "handle_height"):
+                     "handle_height", "package_xy", "bin_xy"):
             check_mean_range(name, rand[name])
         for name in ("door_tau_const", "door_stiffness", "door_damping"):
             check_mean_range(name, rand[name], vector_len=2)
@@ -251,6 +254,8 @@ class LocoManipEnv(VecEnv):
         unstable = (failed | ~np.isfinite(self.qpos).all(axis=1)
                     | ~(np.abs(self.qvel) < self._MAX_ABS_QVEL).all(axis=1))
         state = self._step_state()
+        # Per-env task success of this step, before any reset: evaluate.py reads it at episode ends.
+        self.step_success = self._task_success(state)
         rewards = self.rewards.compute(state)
         rewards[unstable] = 0.0
 
@@ -354,7 +359,7 @@ class LocoManipEnv(VecEnv):
                      unstable: np.ndarray) -> dict:
         episode_s = self.env_cfg["episode_length_s"]
         log = self.rewards.pop_episode_sums(ids, episode_s)
-        log["Metrics/success_rate"] = float(self._task_success(state)[ids].mean())
+        log["Metrics/success_rate"] = float(self.step_success[ids].mean())
         for name, flags in terminations.items():
             log[f"Episode_Termination/{name}"] = float(flags[ids].mean())
         log["Episode_Termination/time_out"] = float(time_outs[ids].mean())
@@ -412,8 +417,10 @@ class LocoManipEnv(VecEnv):
         self.batch.set_const(ids)
 
         qpos = self.qpos[ids]
-        qpos[:, self.base_qadr: self.base_qadr + 2] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
-        yaw = yaw_quat(uniform_mean_range(self.rng, rand["base_yaw"], n))
+        self.spawn_xy[ids] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
+        self.spawn_yaw[ids] = uniform_mean_range(self.rng, rand["base_yaw"], n)
+        qpos[:, self.base_qadr: self.base_qadr + 2] = self.spawn_xy[ids]
+        yaw = yaw_quat(self.spawn_yaw[ids])
         # A fraction of the envs (spawn.biped_fraction) starts on its hind wheels, base x-axis up.
         biped = self.rng.random(n) < self.biped_fraction
         pitch_up = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])
@@ -453,6 +460,31 @@ class LocoManipEnv(VecEnv):
         deviation = uniform_mean_range(self.rng, rand["joint_deviation"], (spawn_pose.shape[0], self.num_actions))
         joints = spawn_pose + deviation
         return np.where(self.act_limited, np.clip(joints, self.act_range[:, 0], self.act_range[:, 1]), joints)
+
+    # ------------------------------------------------------------------ visualisation (play.py)
+    def camera_view(self, env_id: int = 0) -> dict:
+        """Camera pose and the first FOV-checked task point of one env, in the world frame: apex, axis
+        (viewing direction), up, half_angle, target, visible (geometrically inside the cone)."""
+        base_pos, base_mat = self._base_frames()
+        cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
+        rel = self._task_points(cam_pos, cam_mat)[self.fov_points[0]][env_id]
+        pos, mat = cam_pos[env_id], cam_mat[env_id]
+        return {"apex": pos, "axis": -mat[:, 2], "up": mat[:, 1], "half_angle": self.fov_half_angle,
+                "target": pos + mat @ rel, "visible": bool(in_fov(rel[None], self.fov_half_angle)[0])}
+
+    def monitor(self, env_id: int = 0) -> dict:
+        """Task quantities of one env worth plotting over an episode (door angles, package distance)."""
+        return {}
+
+    def episode_parameters(self) -> dict[str, np.ndarray]:
+        """(N,) arrays of what the current episodes' resets drew: spawn pose and the task's scene layout."""
+        params = {"base_x": self.spawn_xy[:, 0].copy(), "base_y": self.spawn_xy[:, 1].copy(),
+                  "base_yaw": self.spawn_yaw.copy()}
+        params.update(self._task_episode_parameters())
+        return params
+
+    def _task_episode_parameters(self) -> dict[str, np.ndarray]:
+        return {}
 
     # ------------------------------------------------------------------ task hooks
     num_task_points: int = 0

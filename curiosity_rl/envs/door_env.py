@@ -109,6 +109,14 @@ class DoorEnv(LocoManipEnv):
         lo, hi = self.success_range
         return (state["q_hinge"] > lo) & (state["q_hinge"] < hi)
 
+    def _task_episode_parameters(self) -> dict[str, np.ndarray]:
+        return {"handle_height": self.initial_marker[:, 2].copy()}  # world height of the handle marker
+
+    def monitor(self, env_id: int = 0) -> dict:
+        return {"door_hinge_rad": float(self.qpos[env_id, self.door_qadr[0]]),
+                "door_handle_rad": float(self.qpos[env_id, self.door_qadr[1]]),
+                "door_unlocked": float(self.unlocked[env_id])}
+
     def _task_step_log(self, state: dict) -> dict:
         return {"Metrics/door_unlocked": float(self.unlocked.mean()),
                 "Metrics/marker_visible": float(self.visible["handle"].mean())}

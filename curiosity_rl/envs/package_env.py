@@ -37,13 +37,33 @@ class PackageEnv(LocoManipEnv):
                                     + [self._sensor_adr[s] for s in C.PACKAGE_WHEEL_SENSORS])
         adr = self._sensor_adr[C.ROBOT_TABLE_FORCE_SENSOR]
         self.table_force_adr = np.arange(adr, adr + 3)
+        # Where the OOD sweep (randomization.package_xy / bin_xy) may put the package and the bin.
+        table_top = m.geom("table_top")
+        table_centre = np.array(m.body(C.TABLE_BODY).pos[:2]) + np.array(table_top.pos[:2])
+        self.table_top_xy = np.stack([table_centre - table_top.size[:2], table_centre + table_top.size[:2]])
+        self.bin_id = m.body(C.BIN_BODY).id
+        self.bin_pos0 = np.array(m.body_pos[self.bin_id])
+        # The bin stays on its side of the table, its walls clear of the table top in y.
+        side = np.sign(self.bin_pos0[1] - table_centre[1])
+        self.bin_y_limit = (side, table_centre[1] + side * (table_top.size[1] + float(floor.size[1])))
+        self.body_pos = self.batch.expand("body_pos")
+        self.package_start = np.zeros((self.num_envs, 2))
 
     def _task_randomize_model(self, ids: np.ndarray) -> None:
-        self.body_mass[ids, self.package_id] = uniform_mean_range(
-            self.rng, self.env_cfg["randomization"]["package_mass"], ids.size)
+        rand = self.env_cfg["randomization"]
+        self.body_mass[ids, self.package_id] = uniform_mean_range(self.rng, rand["package_mass"], ids.size)
+        bin_xy = self.bin_pos0[:2] + uniform_mean_range(self.rng, rand["bin_xy"], (ids.size, 2))
+        side, limit = self.bin_y_limit
+        bin_xy[:, 1] = side * np.maximum(side * bin_xy[:, 1], side * limit)
+        self.body_pos[ids, self.bin_id, :2] = bin_xy
 
     def _task_reset_state(self, ids: np.ndarray, qpos: np.ndarray) -> None:
         qpos[:, self.package_qadr: self.package_qadr + 7] = self.package_qpos0
+        offset = uniform_mean_range(self.rng, self.env_cfg["randomization"]["package_xy"], (ids.size, 2))
+        # Centre kept over the table top: a package beyond its edge would just fall.
+        qpos[:, self.package_qadr: self.package_qadr + 2] = np.clip(
+            self.package_qpos0[:2] + offset, self.table_top_xy[0], self.table_top_xy[1])
+        self.package_start[ids] = qpos[:, self.package_qadr: self.package_qadr + 2]
 
     def _bin_offsets(self, package_pos: np.ndarray) -> np.ndarray:
         return package_pos - self.site_xpos[:, self.sites[C.BIN_SITE]]
@@ -83,6 +103,15 @@ class PackageEnv(LocoManipEnv):
         return np.concatenate([self.qvel[:, self.package_dadr: self.package_dadr + 3],
                                np.minimum(d_pb, self.distance_clip)[:, None],
                                np.minimum(d_cp, self.distance_clip)[:, None]], axis=1)
+
+    def _task_episode_parameters(self) -> dict[str, np.ndarray]:
+        return {"package_x": self.package_start[:, 0].copy(), "package_y": self.package_start[:, 1].copy(),
+                "bin_x": self.body_pos[:, self.bin_id, 0].copy(), "bin_y": self.body_pos[:, self.bin_id, 1].copy()}
+
+    def monitor(self, env_id: int = 0) -> dict:
+        package = self.qpos[env_id, self.package_qadr: self.package_qadr + 3]
+        return {"package_bin_dist_m": float(np.linalg.norm(package - self.site_xpos[env_id, self.sites[C.BIN_SITE]])),
+                "package_height_m": float(package[2])}
 
     def _task_success(self, state: dict) -> np.ndarray:
         return state["package_in_bin"]

@@ -156,6 +156,7 @@ class RewardManager:
         self.num_envs = num_envs
         self.group_scale = {group: 1.0 for group in REWARD_GROUPS}
         self.episode_sums = {name: np.zeros(num_envs) for name in self.active}
+        self.last_group_rewards = {group: np.zeros(num_envs) for group in REWARD_GROUPS}  # of the last step
 
     def set_group_scale(self, group: str, scale: float) -> None:
         """Scale a whole group of terms (the discovery-phase schedule of A.1)."""
@@ -166,11 +167,14 @@ class RewardManager:
     def compute(self, state: State) -> np.ndarray:
         """(N,) total reward of one policy step; updates the episode sums."""
         total = np.zeros(self.num_envs)
+        groups = {group: np.zeros(self.num_envs) for group in REWARD_GROUPS}
         for name, weight in self.active.items():
             term = REWARD_TERMS[name]
             value = term.fn(state, self.params) * (weight * self.group_scale[term.group] * self.dt)
             self.episode_sums[name] += value
+            groups[term.group] += value
             total = total + value
+        self.last_group_rewards = groups
         return total
 
     def pop_episode_sums(self, env_ids: np.ndarray, episode_length_s: float) -> dict:
