@@ -20,5 +20,5 @@ setup(
         "onnx",
         "matplotlib>=3.8",
     ],
-    extras_require={"dev": ["pytest"]},
+    extras_require={"dev": ["pytest"], "ray": ["ray>=2.40,<3"]},
 )

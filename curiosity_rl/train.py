@@ -93,6 +93,21 @@ def _config_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
     return diffs
 
 
+# Settings that say how long and on what a run executes, not what it learns: a resumed run may change them
+# (a longer budget, another thread count under the ablation launcher, another device).
+EXECUTION_KEYS = (("run", "max_iterations"), ("run", "torch_threads"), ("run", "device"), ("env", "sim", "nthread"))
+
+
+def _without_execution_keys(cfg: dict) -> dict:
+    cfg = copy.deepcopy(cfg)
+    for *parents, key in EXECUTION_KEYS:
+        section = cfg
+        for parent in parents:
+            section = section.get(parent, {})
+        section.pop(key, None)
+    return cfg
+
+
 def prepare_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
     """Create or check the run directory; returns the checkpoint to resume from, if any."""
     saved_path = run_dir / CONFIG_FILE
@@ -107,13 +122,11 @@ def prepare_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
     if not saved_path.exists():
         raise FileNotFoundError(f"--resume: no run to resume in {run_dir} (no {CONFIG_FILE})")
     saved = yaml.safe_load(saved_path.read_text())
-    a, b = copy.deepcopy(saved), copy.deepcopy(cfg)
-    a["run"].pop("max_iterations"), b["run"].pop("max_iterations")
-    diffs = _config_differences(a, b)
+    diffs = _config_differences(_without_execution_keys(saved), _without_execution_keys(cfg))
     if diffs:
         raise ConfigError("--resume: the command line resolves to a different config than the run's:\n  "
                           + "\n  ".join(diffs))
-    if saved["run"]["max_iterations"] != cfg["run"]["max_iterations"]:
+    if saved != cfg:  # only execution settings differ: record the ones this continuation uses
         saved_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
     return checkpoint
 
@@ -148,6 +161,10 @@ def train(args: argparse.Namespace) -> Path:
               + (f" ({dropped} metrics rows after that checkpoint were dropped)" if dropped else ""))
         runner.current_learning_iteration = start
         env.set_learning_iteration(start)
+    elif args.resume:  # the run stopped before its first checkpoint: start it again from iteration 0
+        dropped = writer_probe.truncate_after(-1)
+        print(f"resuming {run_dir}: no checkpoint yet, starting at iteration 0"
+              + (f" ({dropped} metrics rows of the lost attempt were dropped)" if dropped else ""))
     runner.logger = ProgressLogger(str(run_dir), train_cfg, env.cfg, env.num_envs, runner.is_distributed,
                                    runner.gpu_world_size, runner.gpu_global_rank, device,
                                    label=f"[{args.task} {run_dir.name}]", wall_offset_s=writer_probe.last_wall_s())

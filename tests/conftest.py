@@ -57,3 +57,7 @@ def door_env():
 @pytest.fixture
 def package_env():
     return quadruped_env("package", NUM_ENVS, seed=0, noise={"enabled": False})
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "ray: needs the optional Ray extra (pip install -e \".[ray]\")")

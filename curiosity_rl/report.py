@@ -1,0 +1,301 @@
+"""The paper's grid figures from a directory of runs: `python -m curiosity_rl.report runs/ablation`.
+
+Writes, into the directory (or --out):
+  fig4.png   successful runs out of N per reward formulation and weight (Fig. 4)
+  fig5.png   task and intrinsic reward over training, mean and std over successful runs (Fig. 5; each run
+             smoothed over 10 iterations first)
+  fig8.png   success rate mean and std of the successful runs (Fig. 8)
+  report.md  the table, beside the paper's reported numbers
+
+A run's final success rate is the mean of `Metrics/success_rate` over its last --window iterations; it
+counts as successful when that exceeds --threshold (25%, the paper's 4.1). Standard deviations are over
+runs (population std, ddof 0). Point it at one grid's --out: runs are grouped by task and run name.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from curiosity_rl.csv_logging import read_metrics
+from curiosity_rl.envs.rewards import REWARD_TERMS
+
+SUCCESS = "Metrics/success_rate"
+INTRINSIC = "Rnd/mean_intrinsic_reward"
+SMOOTH = 10  # iterations of trailing mean in fig5's curves
+TASK_TERMS = tuple(f"Episode_Reward/{name}" for name, term in REWARD_TERMS.items() if term.group == "task")
+
+# What the paper reports (4.1, A.3.1, Figs. 4 and 8), per task and formulation family.
+PAPER = {
+    ("push_door", "curiosity"): "best policy 99%",
+    ("pull_door", "curiosity"): "best policy 92%",
+    ("package", "curiosity"): "best policy 99%",
+    ("push_door", "dense"): "91% average",
+    ("pull_door", "dense"): "not learned",
+    ("package", "dense"): "not learned",
+    ("push_door", "sparse"): "not learned (stands still)",
+    ("pull_door", "sparse"): "not learned (stands still)",
+    ("package", "sparse"): "not learned (stands still)",
+}
+
+
+@dataclass
+class Run:
+    task: str
+    formulation: str  # the run name without its seed, e.g. curiosity_cw100
+    seed: int
+    iteration: np.ndarray
+    success: np.ndarray
+    task_reward: np.ndarray
+    intrinsic: np.ndarray | None
+
+    def final_success(self, window: int) -> float:
+        values = self.success[~np.isnan(self.success)]
+        return float(np.mean(values[-window:])) if values.size else float("nan")
+
+    @property
+    def family(self) -> str:
+        return self.formulation.split("_")[0]
+
+
+def _column(rows: list[dict], key: str) -> np.ndarray:
+    return np.array([float(r[key]) if r.get(key) not in (None, "") else np.nan for r in rows])
+
+
+def load_run(run_dir: Path) -> Run | None:
+    """A run directory's curves, or None when it has no metrics yet."""
+    metrics = run_dir / "metrics.csv"
+    rows = read_metrics(metrics) if metrics.exists() else []
+    if not rows:
+        return None
+    match = re.fullmatch(r"(.+)_seed(-?\d+)", run_dir.name)
+    if match is None:
+        raise ValueError(f"{run_dir}: run directory names end in _seed<N> (made by curiosity_rl.train)")
+    cfg_path = run_dir / "config.yaml"
+    task = run_dir.parent.name
+    if cfg_path.exists():
+        from curiosity_rl.rollout import task_of
+
+        task = task_of(yaml.safe_load(cfg_path.read_text()))
+    task_cols = [c for c in TASK_TERMS if c in rows[0]]
+    task_reward = np.full(len(rows), np.nan)
+    if task_cols:
+        stack = np.array([_column(rows, c) for c in task_cols])
+        task_reward = np.where(np.isnan(stack).all(axis=0), np.nan, np.nansum(stack, axis=0))
+    return Run(task, match.group(1), int(match.group(2)), _column(rows, "iteration"), _column(rows, SUCCESS),
+               task_reward, _column(rows, INTRINSIC) if INTRINSIC in rows[0] else None)
+
+
+def find_runs(root: Path) -> list[Run]:
+    if not root.is_dir():
+        raise FileNotFoundError(f"{root} is not a directory of runs")
+    runs = [run for path in sorted(root.rglob("metrics.csv")) if (run := load_run(path.parent)) is not None]
+    if not runs:
+        raise FileNotFoundError(f"no runs (metrics.csv) under {root}")
+    return runs
+
+
+def _sort_key(formulation: str) -> tuple:
+    family = formulation.split("_")[0]
+    order = {"curiosity": 0, "dense": 1, "sparse": 2}.get(family, 3)
+    cw = re.search(r"_cw([\d.e+-]+)", formulation)
+    return order, float(cw.group(1)) if cw else 0.0, formulation
+
+
+def summarise(runs: list[Run], threshold: float, window: int) -> list[dict]:
+    """One row per (task, formulation): counts, means and stds of the final success."""
+    groups: dict[tuple[str, str], list[Run]] = {}
+    for run in runs:
+        groups.setdefault((run.task, run.formulation), []).append(run)
+    rows = []
+    for (task, formulation) in sorted(groups, key=lambda k: (k[0], _sort_key(k[1]))):
+        members = groups[(task, formulation)]
+        finals = np.array([r.final_success(window) for r in members])
+        good = finals[finals > threshold]
+        rows.append({
+            "task": task, "formulation": formulation, "runs": len(members), "successful": int(good.size),
+            "seeds": sorted(r.seed for r in members),
+            "success_mean_successful": float(good.mean()) if good.size else float("nan"),
+            "success_std_successful": float(good.std()) if good.size else float("nan"),
+            "success_mean_all": float(np.nanmean(finals)) if np.isfinite(finals).any() else float("nan"),
+            "best": float(np.nanmax(finals)) if np.isfinite(finals).any() else float("nan"),
+            "iterations": int(max(r.iteration.max() for r in members)) + 1,
+            "paper": PAPER.get((task, formulation.split("_")[0]), ""),
+        })
+    return rows
+
+
+def _pct(x: float) -> str:
+    return "-" if math.isnan(x) else f"{100 * x:.0f}%"
+
+
+def markdown(rows: list[dict], threshold: float, window: int, root: Path) -> str:
+    lines = [f"# Ablation report: {root}", "",
+             f"Final success = mean `{SUCCESS}` over a run's last {window} iterations; a run is successful when it "
+             f"exceeds {100 * threshold:.0f}% (the paper's criterion, 4.1).", "",
+             "| task | formulation | iterations | successful runs | success of successful runs (mean ± std) | "
+             "mean of all runs | best run | paper |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        spread = ("-" if r["successful"] == 0
+                  else f"{_pct(r['success_mean_successful'])} ± {_pct(r['success_std_successful'])}")
+        lines.append(f"| {r['task']} | {r['formulation']} | {r['iterations']} | {r['successful']} / {r['runs']} | "
+                     f"{spread} | {_pct(r['success_mean_all'])} | {_pct(r['best'])} | {r['paper']} |")
+    lines += ["", "![fig4](fig4.png)", "", "![fig5](fig5.png)", "", "![fig8](fig8.png)", ""]
+    return "\n".join(lines)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_fig4(rows: list[dict], path: Path) -> None:
+    plt = _plt()
+    tasks = sorted({r["task"] for r in rows})
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.4), squeeze=False)
+    for ax, task in zip(axes[0], tasks):
+        mine = [r for r in rows if r["task"] == task]
+        x = np.arange(len(mine))
+        ax.bar(x, [r["runs"] for r in mine], color="0.85", label="runs")
+        ax.bar(x, [r["successful"] for r in mine], color="tab:blue", label="successful")
+        for xi, r in zip(x, mine):
+            ax.text(xi, r["successful"] + 0.05, f"{r['successful']}/{r['runs']}", ha="center", va="bottom", fontsize=8)
+        ax.set_xticks(x, [r["formulation"] for r in mine], rotation=30, ha="right", fontsize=8)
+        ax.set_ylabel("runs")
+        ax.set_title(f"{task}: successful runs", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _smooth(values: np.ndarray, k: int) -> np.ndarray:
+    """Trailing mean over k iterations, ignoring NaN (iterations in which no episode ended)."""
+    if k <= 1:
+        return values
+    finite = np.isfinite(values)
+    sums = np.convolve(np.where(finite, values, 0.0), np.ones(k))[: values.size]
+    counts = np.convolve(finite.astype(float), np.ones(k))[: values.size]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(counts > 0, sums / counts, np.nan)
+
+
+def _mean_std_curves(runs: list[Run], attr: str, smooth: int = SMOOTH) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean and std over runs at each iteration any run reached (runs may differ in length), each run
+    first smoothed over `smooth` iterations."""
+    length = max(r.iteration.size for r in runs)
+    stack = np.full((len(runs), length), np.nan)
+    for i, r in enumerate(runs):
+        values = _smooth(getattr(r, attr), smooth)
+        stack[i, : values.size] = values
+    with warnings.catch_warnings():  # iterations no run reached give all-NaN columns
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.arange(length), np.nanmean(stack, axis=0), np.nanstd(stack, axis=0)
+
+
+def plot_fig5(runs: list[Run], rows: list[dict], threshold: float, window: int, path: Path) -> None:
+    plt = _plt()
+    tasks = sorted({r["task"] for r in rows})
+    fig, axes = plt.subplots(2, len(tasks), figsize=(4.6 * len(tasks), 5.6), squeeze=False, sharex="col")
+    for col, task in enumerate(tasks):
+        for row in (r for r in rows if r["task"] == task):
+            good = [r for r in runs if r.task == task and r.formulation == row["formulation"]
+                    and r.final_success(window) > threshold]
+            if not good:
+                continue
+            label = f"{row['formulation']} ({len(good)})"
+            for ax, attr in ((axes[0][col], "task_reward"), (axes[1][col], "intrinsic")):
+                if attr == "intrinsic" and any(r.intrinsic is None for r in good):
+                    continue
+                x, mean, std = _mean_std_curves(good, attr)
+                line, = ax.plot(x, mean, label=label, lw=1.2)
+                ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+        axes[0][col].set_title(f"{task}: successful runs", fontsize=9)
+        axes[0][col].set_ylabel("task reward (per s of episode)")
+        axes[1][col].set_ylabel("intrinsic reward (per step)")
+        axes[1][col].set_xlabel("iteration")
+        for ax in axes[:, col]:
+            ax.grid(alpha=0.3)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def plot_fig8(runs: list[Run], rows: list[dict], threshold: float, window: int, path: Path) -> None:
+    plt = _plt()
+    tasks = sorted({r["task"] for r in rows})
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.4), squeeze=False)
+    for ax, task in zip(axes[0], tasks):
+        mine = [r for r in rows if r["task"] == task]
+        x = np.arange(len(mine))
+        means = [0.0 if r["successful"] == 0 else r["success_mean_successful"] for r in mine]
+        stds = [0.0 if r["successful"] == 0 else r["success_std_successful"] for r in mine]
+        ax.bar(x, means, yerr=stds, capsize=3, color="tab:blue", alpha=0.8)
+        for xi, r in zip(x, mine):
+            finals = [g.final_success(window) for g in runs if g.task == task and g.formulation == r["formulation"]]
+            ax.scatter([xi] * len(finals), finals, s=10, color="k", zorder=3)
+            if r["successful"] == 0:
+                ax.text(xi, 0.02, "none", ha="center", fontsize=7)
+        ax.axhline(threshold, color="0.5", lw=0.8, ls="--")
+        ax.set_xticks(x, [r["formulation"] for r in mine], rotation=30, ha="right", fontsize=8)
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("final success rate")
+        ax.set_title(f"{task}: successful runs (bars), all runs (dots)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def report(root: Path, out: Path | None = None, threshold: float = 0.25, window: int = 10) -> list[dict]:
+    if not 0.0 <= threshold < 1.0:
+        raise ValueError(f"--threshold must lie in [0, 1), got {threshold}")
+    if window < 1:
+        raise ValueError(f"--window must be >= 1, got {window}")
+    runs = find_runs(root)
+    rows = summarise(runs, threshold, window)
+    out = out or root
+    out.mkdir(parents=True, exist_ok=True)
+    plot_fig4(rows, out / "fig4.png")
+    plot_fig5(runs, rows, threshold, window, out / "fig5.png")
+    plot_fig8(runs, rows, threshold, window, out / "fig8.png")
+    (out / "report.md").write_text(markdown(rows, threshold, window, root))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m curiosity_rl.report", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("root", help="directory holding run directories (e.g. an ablate.py --out)")
+    parser.add_argument("--out", default=None, help="where to write the figures and report.md (default: root)")
+    parser.add_argument("--threshold", type=float, default=0.25, help="final success above which a run counts")
+    parser.add_argument("--window", type=int, default=10, help="iterations averaged into the final success")
+    args = parser.parse_args(argv)
+    try:
+        rows = report(Path(args.root), Path(args.out) if args.out else None, args.threshold, args.window)
+    except (ValueError, FileNotFoundError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    out = Path(args.out or args.root)
+    print((out / "report.md").read_text())
+    print(f"written: {out / 'fig4.png'}, {out / 'fig5.png'}, {out / 'fig8.png'}, {out / 'report.md'} "
+          f"({sum(r['runs'] for r in rows)} runs)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
