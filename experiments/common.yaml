@@ -42,7 +42,7 @@ env:
       RH_KFE: 0.0
   spawn:
     clearance: 0.01              # m between the lowest wheel and the floor at reset
-    biped_fraction: 0.5          # fraction of resets that start on the hind wheels (base x-axis up); the
+    biped_fraction: 1.0          # fraction of resets that start on the hind wheels (base x-axis up); the
                                  # paper spawns on four wheels, see docs/results/standing.md for why not here
     quadruped_joint_pos:         # the quadruped spawn pose (Table 3's joint deviation is added to it)
       LF_HAA: 0.0
