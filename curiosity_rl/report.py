@@ -56,6 +56,8 @@ class Run:
     success: np.ndarray
     task_reward: np.ndarray
     intrinsic: np.ndarray | None
+    wall_s: np.ndarray | None = None
+    path: Path | None = None
 
     def final_success(self, window: int) -> float:
         values = self.success[~np.isnan(self.success)]
@@ -64,6 +66,16 @@ class Run:
     @property
     def family(self) -> str:
         return self.formulation.split("_")[0]
+
+    def first_reached(self, level: float, smooth: int = SMOOTH) -> tuple[int, float] | None:
+        """(iteration, wall minutes) at which the success rate, as a trailing mean over `smooth` iterations,
+        first reached `level`; None if it never did."""
+        hits = np.flatnonzero(_smooth(self.success, smooth) >= level)
+        if hits.size == 0:
+            return None
+        i = int(hits[0])
+        minutes = float(self.wall_s[i]) / 60 if self.wall_s is not None else float("nan")
+        return int(self.iteration[i]), minutes
 
 
 def _column(rows: list[dict], key: str) -> np.ndarray:
@@ -91,7 +103,8 @@ def load_run(run_dir: Path) -> Run | None:
         stack = np.array([_column(rows, c) for c in task_cols])
         task_reward = np.where(np.isnan(stack).all(axis=0), np.nan, np.nansum(stack, axis=0))
     return Run(task, match.group(1), int(match.group(2)), _column(rows, "iteration"), _column(rows, SUCCESS),
-               task_reward, _column(rows, INTRINSIC) if INTRINSIC in rows[0] else None)
+               task_reward, _column(rows, INTRINSIC) if INTRINSIC in rows[0] else None,
+               _column(rows, "wall_s") if "wall_s" in rows[0] else None, run_dir)
 
 
 def find_runs(root: Path) -> list[Run]:
@@ -150,6 +163,22 @@ def markdown(rows: list[dict], threshold: float, window: int, root: Path) -> str
         lines.append(f"| {r['task']} | {r['formulation']} | {r['iterations']} | {r['successful']} / {r['runs']} | "
                      f"{spread} | {_pct(r['success_mean_all'])} | {_pct(r['best'])} | {r['paper']} |")
     lines += ["", "![fig4](fig4.png)", "", "![fig5](fig5.png)", "", "![fig8](fig8.png)", ""]
+    return "\n".join(lines)
+
+
+def _milestone(run: Run, level: float) -> str:
+    hit = run.first_reached(level)
+    return "not reached" if hit is None else f"it {hit[0]} ({hit[1]:.1f} min)"
+
+
+def run_table(runs: list[Run], window: int) -> str:
+    """One line per run: budget, final success and when the 10-iteration success mean first reached 50 / 90%."""
+    lines = ["| run | iterations | wall (min) | final success | success >= 0.5 first | >= 0.9 first |",
+             "|---|---|---|---|---|---|"]
+    for run in sorted(runs, key=lambda r: (r.task, _sort_key(r.formulation), r.seed)):
+        wall = "-" if run.wall_s is None else f"{run.wall_s[-1] / 60:.1f}"
+        lines.append(f"| {run.task}/{run.formulation}_seed{run.seed} | {int(run.iteration[-1]) + 1} | {wall} | "
+                     f"{_pct(run.final_success(window))} | {_milestone(run, 0.5)} | {_milestone(run, 0.9)} |")
     return "\n".join(lines)
 
 
@@ -273,7 +302,11 @@ def report(root: Path, out: Path | None = None, threshold: float = 0.25, window:
     plot_fig4(rows, out / "fig4.png")
     plot_fig5(runs, rows, threshold, window, out / "fig5.png")
     plot_fig8(runs, rows, threshold, window, out / "fig8.png")
-    (out / "report.md").write_text(markdown(rows, threshold, window, root))
+    text = markdown(rows, threshold, window, root)
+    text += ("\n## Runs\n\nMilestones: first iteration (and wall-clock minutes since the run started, resumes "
+             f"included) at which the success rate's trailing {SMOOTH}-iteration mean reached the level.\n\n"
+             + run_table(runs, window) + "\n")
+    (out / "report.md").write_text(text)
     return rows
 
 

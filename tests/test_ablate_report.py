@@ -154,3 +154,13 @@ class TestReport:
     def test_empty_directory_is_an_error(self, tmp_path, capsys):
         assert R.main([str(tmp_path)]) == 2
         assert "no runs" in capsys.readouterr().err
+
+
+def test_milestones_use_the_trailing_mean_and_wall_clock(tmp_path):
+    root = tmp_path / "grid"
+    _write_run(root, "push_door", "curiosity_cw100_seed1", [0.0, 0.6, 1.0, 1.0])  # wall_s = iteration
+    (run,) = R.find_runs(root)
+    assert run.first_reached(0.5, smooth=1) == (1, pytest.approx(1 / 60))
+    assert run.first_reached(0.5, smooth=2) == (2, pytest.approx(2 / 60))  # (0.6 + 1.0) / 2 at iteration 2
+    assert run.first_reached(0.99, smooth=3) is None
+    assert "| push_door/curiosity_cw100_seed1 | 4 |" in R.run_table([run], window=2)
