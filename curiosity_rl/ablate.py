@@ -264,12 +264,16 @@ def eta_seconds(grid: list[GridRun], workers: int) -> float | None:
     return remaining * (sum(per_iteration) / len(per_iteration)) / active
 
 
-def status_line(grid: list[GridRun], workers: int) -> str:
+def status_counts(grid: list[GridRun]) -> str:
     counts = {s: sum(run.status == s for run in grid) for s in ("done", "running", "failed", "pending")}
-    eta = eta_seconds(grid, workers)
+    return (f"done {counts['done']} / running {counts['running']} / failed {counts['failed']} / "
+            f"remaining {counts['pending']}")
+
+
+def status_line(grid: list[GridRun], workers: int) -> str:
+    eta = eta_seconds(grid, workers)  # reads every run's metrics.csv: only when a line is printed
     eta_text = "?" if eta is None else f"{int(eta // 3600)}:{int(eta % 3600 // 60):02d}:{int(eta % 60):02d}"
-    return (f"[ablate] done {counts['done']} / running {counts['running']} / failed {counts['failed']} / "
-            f"remaining {counts['pending']} | ETA {eta_text}")
+    return f"[ablate] {status_counts(grid)} | ETA {eta_text}"
 
 
 def schedule(grid: list[GridRun], backend, workers: int, retries: int = 1, poll_s: float = 1.0,
@@ -284,7 +288,7 @@ def schedule(grid: list[GridRun], backend, workers: int, retries: int = 1, poll_
     if skipped:
         print(f"[ablate] {skipped} complete run(s) skipped", file=out)
     running: list[GridRun] = []
-    last_line, last_print = "", 0.0
+    last_counts, last_print = "", 0.0
     while queue or running:
         while queue and len(running) < workers:
             run = queue.popleft()
@@ -311,10 +315,10 @@ def schedule(grid: list[GridRun], backend, workers: int, retries: int = 1, poll_
                 run.status = "failed"
                 print(f"[ablate] {run.name} failed (exit {rc}) after {run.attempts} attempts; log "
                       f"{run.log_path}:\n{log_tail(run.log_path)}", file=out)
-        line = status_line(grid, workers)
-        if line != last_line or time.time() - last_print > status_every_s:
-            print(line, file=out, flush=True)
-            last_line, last_print = line, time.time()
+        counts = status_counts(grid)
+        if counts != last_counts or time.time() - last_print > status_every_s:
+            print(status_line(grid, workers), file=out, flush=True)
+            last_counts, last_print = counts, time.time()
         if queue or running:
             time.sleep(poll_s)
 

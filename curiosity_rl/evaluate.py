@@ -23,7 +23,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import torch
 
 Z_95 = 1.959964
 
@@ -86,9 +85,7 @@ def run_episodes(env, policy, episodes: int) -> dict[str, np.ndarray]:
         first_success = np.full(n, np.nan)
         length = np.zeros(n)
         for step in range(env.max_episode_length):
-            with torch.inference_mode():
-                actions = policy(obs)
-            obs, _, dones, _ = env.step(actions)
+            obs, _, dones, _ = env.step(policy(obs))  # Policy runs under inference_mode
             dones = dones.cpu().numpy().astype(bool)
             live = ~finished
             newly_successful = live & env.step_success & np.isnan(first_success)

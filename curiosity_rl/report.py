@@ -191,13 +191,26 @@ def _plt():
     return plt
 
 
-def plot_fig4(rows: list[dict], path: Path) -> None:
-    plt = _plt()
+def _task_panels(rows: list[dict]):
+    """A figure with one panel per task, and per panel (axis, task, the task's summary rows, bar positions)."""
     tasks = sorted({r["task"] for r in rows})
-    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.4), squeeze=False)
+    fig, axes = _plt().subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.4), squeeze=False)
+    panels = []
     for ax, task in zip(axes[0], tasks):
         mine = [r for r in rows if r["task"] == task]
-        x = np.arange(len(mine))
+        panels.append((ax, task, mine, np.arange(len(mine))))
+    return fig, panels
+
+
+def _save(fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    _plt().close(fig)
+
+
+def plot_fig4(rows: list[dict], path: Path) -> None:
+    fig, panels = _task_panels(rows)
+    for ax, task, mine, x in panels:
         ax.bar(x, [r["runs"] for r in mine], color="0.85", label="runs")
         ax.bar(x, [r["successful"] for r in mine], color="tab:blue", label="successful")
         for xi, r in zip(x, mine):
@@ -206,9 +219,7 @@ def plot_fig4(rows: list[dict], path: Path) -> None:
         ax.set_ylabel("runs")
         ax.set_title(f"{task}: successful runs", fontsize=9)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def _smooth(values: np.ndarray, k: int) -> np.ndarray:
@@ -260,18 +271,12 @@ def plot_fig5(runs: list[Run], rows: list[dict], threshold: float, window: int, 
             ax.grid(alpha=0.3)
             if ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_fig8(runs: list[Run], rows: list[dict], threshold: float, window: int, path: Path) -> None:
-    plt = _plt()
-    tasks = sorted({r["task"] for r in rows})
-    fig, axes = plt.subplots(1, len(tasks), figsize=(4.2 * len(tasks), 3.4), squeeze=False)
-    for ax, task in zip(axes[0], tasks):
-        mine = [r for r in rows if r["task"] == task]
-        x = np.arange(len(mine))
+    fig, panels = _task_panels(rows)
+    for ax, task, mine, x in panels:
         means = [0.0 if r["successful"] == 0 else r["success_mean_successful"] for r in mine]
         stds = [0.0 if r["successful"] == 0 else r["success_std_successful"] for r in mine]
         ax.bar(x, means, yerr=stds, capsize=3, color="tab:blue", alpha=0.8)
@@ -285,9 +290,7 @@ def plot_fig8(runs: list[Run], rows: list[dict], threshold: float, window: int, 
         ax.set_ylim(0, 1.05)
         ax.set_ylabel("final success rate")
         ax.set_title(f"{task}: successful runs (bars), all runs (dots)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def report(root: Path, out: Path | None = None, threshold: float = 0.25, window: int = 10) -> list[dict]:
