@@ -9,6 +9,7 @@ standing fraction, success rate. With several runs of one label the mean and std
 from __future__ import annotations
 
 import argparse
+import warnings
 from collections import defaultdict
 from pathlib import Path
 
@@ -62,10 +63,12 @@ def plot_runs(run_dirs: list[Path], out: Path, title: str = "") -> Path:
                 continue
             iterations = curves[0][0][:length]
             values = np.stack([v[:length] for _, v in curves])
-            mean = np.nanmean(values, axis=0) if np.isfinite(values).any() else values[0]
+            with warnings.catch_warnings():  # an iteration where no run logged the column stays NaN (a gap)
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = np.nanmean(values, axis=0)
+                std = np.nanstd(values, axis=0)
             line, = ax.plot(iterations, mean, label=f"{label} (n={len(dirs)})")
             if len(dirs) > 1:
-                std = np.nanstd(values, axis=0)
                 ax.fill_between(iterations, mean - std, mean + std, color=line.get_color(), alpha=0.2)
         ax.set_xlabel("iteration")
         ax.set_ylabel(ylabel)
