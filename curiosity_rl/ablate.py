@@ -137,8 +137,9 @@ def build_grid(args: argparse.Namespace) -> list[GridRun]:
                 train_args += ["--set", f"run.torch_threads={args.threads}", "--set", f"env.sim.nthread={args.threads}"]
                 cfg = T.resolve_config(T.build_parser().parse_args(train_args))  # raises on a bad --set
                 run_dir = Path(args.out) / args.task / T.run_name(reward, cfg)
-                run = GridRun(args.task, reward, cw, seed, train_args, run_dir, int(cfg["run"]["max_iterations"]),
-                              threads=args.threads)
+                resolved_cw = float(cfg["rnd"]["weight"]) if reward == "curiosity" else None  # the default when no --cw
+                run = GridRun(args.task, reward, resolved_cw, seed, train_args, run_dir,
+                              int(cfg["run"]["max_iterations"]), threads=args.threads)
                 run.log_path = Path(args.out) / "logs" / args.task / f"{run_dir.name}.log"
                 grid.append(run)
     return grid

@@ -217,6 +217,7 @@ def plot_fig4(rows: list[dict], path: Path) -> None:
             ax.text(xi, r["successful"] + 0.05, f"{r['successful']}/{r['runs']}", ha="center", va="bottom", fontsize=8)
         ax.set_xticks(x, [r["formulation"] for r in mine], rotation=30, ha="right", fontsize=8)
         ax.set_ylabel("runs")
+        ax.set_ylim(0, 1.25 * max(r["runs"] for r in mine))  # room for the count labels and the legend
         ax.set_title(f"{task}: successful runs", fontsize=9)
         ax.legend(fontsize=7)
     _save(fig, path)

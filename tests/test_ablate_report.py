@@ -36,6 +36,8 @@ class TestLocalGrid:
         status = _status(out)
         assert sorted(status) == [("curiosity", "1"), ("curiosity", "2"), ("sparse", "1"), ("sparse", "2")]
         assert all(r["status"] == "done" and r["iterations"] == "2" for r in status.values())
+        assert {k: r["cw"] for k, r in status.items()} == {  # the resolved default weight, none for sparse
+            ("curiosity", "1"): "100", ("curiosity", "2"): "100", ("sparse", "1"): "", ("sparse", "2"): ""}
         for name in ("curiosity_cw100_seed1", "curiosity_cw100_seed2", "sparse_seed1", "sparse_seed2"):
             assert _iterations(out / "push_door" / name) == [0, 1]
         err = capsys.readouterr().err
