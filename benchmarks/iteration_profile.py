@@ -22,28 +22,37 @@ import sys
 import tempfile
 from pathlib import Path
 
-# name, num_envs, hidden dims (actor = critic), torch and MuJoCo threads, runs at once
+# name, num_envs, hidden dims (actor = critic), torch threads, MuJoCo threads, runs at once, extra --set
 SETTINGS = [
-    ("cpu profile", 1024, "[128,64,32]", 2, 1),
-    ("512 envs", 512, "[128,64,32]", 2, 1),
-    ("2048 envs", 2048, "[128,64,32]", 2, 1),
-    ("paper networks", 1024, "[512,256,128]", 2, 1),
-    ("1 thread", 1024, "[128,64,32]", 1, 1),
-    ("2 runs x 1 thread", 1024, "[128,64,32]", 1, 2),
+    ("cpu profile", 1024, "[128,64,32]", 2, 2, 1, []),
+    ("previous physics (5 ms x 4)", 1024, "[128,64,32]", 2, 2, 1, ["env.sim.timestep=0.005", "env.sim.decimation=4"]),
+    ("512 envs", 512, "[128,64,32]", 2, 2, 1, []),
+    ("2048 envs", 2048, "[128,64,32]", 2, 2, 1, []),
+    ("48 steps", 1024, "[128,64,32]", 2, 2, 1, ["train.num_steps_per_env=48"]),
+    ("ppo 3 epochs 2 minibatches", 1024, "[128,64,32]", 2, 2, 1,
+     ["train.algorithm.num_learning_epochs=3", "train.algorithm.num_mini_batches=2"]),
+    ("networks [256,128,64]", 1024, "[256,128,64]", 2, 2, 1, []),
+    ("paper networks", 1024, "[512,256,128]", 2, 2, 1, []),
+    ("torch 1, mujoco 2 threads", 1024, "[128,64,32]", 1, 2, 1, []),
+    ("torch 2, mujoco 1 thread", 1024, "[128,64,32]", 2, 1, 1, []),
+    ("1 thread", 1024, "[128,64,32]", 1, 1, 1, []),
+    ("2 runs x 1 thread", 1024, "[128,64,32]", 1, 1, 2, []),
 ]
 WARMUP = 2
 
 
-def profile(name: str, num_envs: int, hidden: str, threads: int, copies: int, iterations: int,
-            root: Path) -> dict:
+def profile(name: str, num_envs: int, hidden: str, threads: int, mujoco_threads: int, copies: int,
+            extra: list[str], iterations: int, root: Path) -> dict:
     run_root = root / name.replace(" ", "_")
     procs = []
     for seed in range(copies):  # started together, so the copies share the CPUs for the whole measurement
         cmd = [sys.executable, "-m", "curiosity_rl.train", "--task", "push_door", "--run-dir", str(run_root),
                "--seed", str(seed), "--max-iterations", str(iterations), "--num-envs", str(num_envs),
                "--set", f"train.actor.hidden_dims={hidden}", "--set", f"train.critic.hidden_dims={hidden}",
-               "--set", f"run.torch_threads={threads}", "--set", f"env.sim.nthread={threads}",
+               "--set", f"run.torch_threads={threads}", "--set", f"env.sim.nthread={mujoco_threads}",
                "--set", f"train.save_interval={10 * iterations}"]
+        for item in extra:
+            cmd += ["--set", item]
         procs.append(subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                                       env=dict(os.environ, OMP_NUM_THREADS=str(threads))))
     for proc in procs:
@@ -57,10 +66,12 @@ def profile(name: str, num_envs: int, hidden: str, threads: int, copies: int, it
     collect = sum(float(r["Perf/collection_time"]) for r in rows) / len(rows)
     learn = sum(float(r["Perf/learning_time"]) for r in rows) / len(rows)
     env_ms = sum(float(r["Perf/env_step_ms"]) for r in rows) / len(rows)
-    steps = num_envs * 24 * copies
+    steps_per_env = next((int(x.split("=")[1]) for x in extra if x.startswith("train.num_steps_per_env=")), 24)
+    steps = num_envs * steps_per_env * copies
     total = collect + learn
-    return {"name": name, "num_envs": num_envs, "hidden": hidden, "threads": threads, "s_per_it": total,
-            "collect_s": collect, "env_s": env_ms * 24 / 1e3, "learn_s": learn, "steps_per_s": steps / total,
+    return {"name": name, "num_envs": num_envs, "hidden": hidden, "threads": f"{threads}/{mujoco_threads}",
+            "s_per_it": total,
+            "collect_s": collect, "env_s": env_ms * steps_per_env / 1e3, "learn_s": learn, "steps_per_s": steps / total,
             "it_per_min": 60 * copies / total}
 
 
@@ -80,9 +91,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         results = [profile(*setting, args.iterations, Path(tmp)) for setting in settings]
     base = results[0]
-    print(f"push door, curiosity, 24 steps per env and iteration, {args.iterations - WARMUP} iterations after "
-          f"{WARMUP} warm-up, {os.cpu_count()} CPUs")
-    print("| setting | envs | networks | threads | s / iteration | collect (env.step) | learn | env steps/s | "
+    print(f"push door, curiosity, 24 steps per env and iteration unless set, {args.iterations - WARMUP} iterations "
+          f"after {WARMUP} warm-up, {os.cpu_count()} CPUs")
+    print("| setting | envs | networks | threads (torch/MuJoCo) | s / iteration | collect (env.step) | learn | env steps/s | "
           "vs cpu profile | iterations / min (all runs) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in results:

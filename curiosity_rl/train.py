@@ -93,6 +93,19 @@ def _config_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
     return diffs
 
 
+def _fill_missing_keys(saved: dict, cfg: dict, prefix: str = "") -> list[str]:
+    """Add to a run's saved config the keys that were introduced after it started (each new key's default
+    keeps the earlier behaviour); returns their dotted names."""
+    added = []
+    for key, value in cfg.items():
+        if key not in saved:
+            saved[key] = copy.deepcopy(value)
+            added.append(f"{prefix}{key}")
+        elif isinstance(value, dict) and isinstance(saved[key], dict):
+            added += _fill_missing_keys(saved[key], value, f"{prefix}{key}.")
+    return added
+
+
 # Settings that say how long and on what a run executes, not what it learns: a resumed run may change them
 # (a longer budget, another thread count under the ablation launcher, another device).
 EXECUTION_KEYS = (("run", "max_iterations"), ("run", "torch_threads"), ("run", "device"), ("env", "sim", "nthread"))
@@ -122,6 +135,9 @@ def prepare_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
     if not saved_path.exists():
         raise FileNotFoundError(f"--resume: no run to resume in {run_dir} (no {CONFIG_FILE})")
     saved = yaml.safe_load(saved_path.read_text())
+    added = _fill_missing_keys(saved, cfg)
+    if added:
+        print(f"note: {run_dir} predates the config keys {added}; it continues with today's values")
     diffs = _config_differences(_without_execution_keys(saved), _without_execution_keys(cfg))
     if diffs:
         raise ConfigError("--resume: the command line resolves to a different config than the run's:\n  "
@@ -175,8 +191,10 @@ def train(args: argparse.Namespace) -> Path:
     else:
         previous = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
+            # Also on resume: the env starts with every episode at step 0, and without spreading them the
+            # first 8 s after a resume would log only the episodes that failed early.
             runner.learn(num_learning_iterations=remaining,
-                         init_at_random_ep_len=bool(cfg["run"]["init_at_random_ep_len"]) and start == 0)
+                         init_at_random_ep_len=bool(cfg["run"]["init_at_random_ep_len"]))
         except KeyboardInterrupt:
             path = run_dir / f"model_{runner.current_learning_iteration}.pt"
             runner.save(str(path))

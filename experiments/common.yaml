@@ -5,12 +5,15 @@ env:
   seed: 0
   episode_length_s: 8.0          # A.1: episodes time out after 8 s
   sim:
-    timestep: 0.005              # physics at 200 Hz
-    decimation: 4                # policy at 50 Hz (our documented choice)
+    timestep: 0.01               # physics at 100 Hz (docs/env.md "Physics cost"; 0.005 x 4 until issue 10:
+    decimation: 2                # experiments/ablations/physics_5ms.yaml); policy at 50 Hz
     nthread: 0                   # 0: all cores
     solver: newton
     iterations: 20
     ls_iterations: 10
+    tolerance: 1.0e-8            # Newton's convergence tolerance (MuJoCo's default)
+    ccd_iterations: 35           # iterations of the convex collision (wheel cylinders against boxes, capsules)
+    contact_excludes: false      # skip the robot body pairs that cannot touch (constants.UNREACHABLE_BODY_PAIRS)
     cone: pyramidal              # ~1.5x faster than elliptic on this robot (shared/probes.md)
     impratio: 1.0
   control:

@@ -3,6 +3,7 @@
 import csv
 
 import pytest
+import yaml
 
 from curiosity_rl import train as T
 from curiosity_rl.config import ConfigError
@@ -73,6 +74,17 @@ class TestRunDirectory:
         assert _run(tmp_path, *args) == 0
         assert _run(tmp_path, *args, "--resume", "--set", "env.rewards.weights.height=0.3") == 2
         assert "env.rewards.weights.height" in capsys.readouterr().err
+
+    def test_resume_of_a_run_that_predates_a_config_key(self, tmp_path, capsys):
+        args = ["--task", "push_door", "--reward", "sparse"]
+        assert _run(tmp_path, *args, "--max-iterations", "1") == 0
+        config = tmp_path / "push_door" / "sparse_seed0" / "config.yaml"
+        saved = yaml.safe_load(config.read_text())
+        del saved["env"]["sim"]["tolerance"]  # as written before the key existed
+        config.write_text(yaml.safe_dump(saved, sort_keys=False))
+        assert _run(tmp_path, *args, "--max-iterations", "2", "--resume") == 0
+        assert "env.sim.tolerance" in capsys.readouterr().out
+        assert yaml.safe_load(config.read_text())["env"]["sim"]["tolerance"] == pytest.approx(1e-8)
 
     def test_resume_without_run(self, tmp_path, capsys):
         assert _run(tmp_path, "--task", "push_door", "--max-iterations", "1", "--resume") == 2

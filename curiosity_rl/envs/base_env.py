@@ -428,6 +428,8 @@ class LocoManipEnv(VecEnv):
         spawn_pose = np.where(biped[:, None], self.biped_joint_pos, self.quadruped_joint_pos)
         qpos[:, self.act_qadr] = self._sample_joint_positions(spawn_pose)
         self._task_reset_state(ids, qpos)
+        # Checked for self-collision high above the scene, where only the robot's own bodies can touch.
+        qpos[:, self.base_qadr + 2] = self._SPAWN_CHECK_HEIGHT
         self.qpos[ids] = qpos
         self.qvel[ids] = 0.0
         self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_POS)
@@ -452,6 +454,7 @@ class LocoManipEnv(VecEnv):
         self._task_after_reset(ids)
 
     _SPAWN_REDRAWS = 10
+    _SPAWN_CHECK_HEIGHT = 10.0  # m, base height of the self-collision check: clear of floor, walls and tables
     _MAX_ABS_QVEL = 1.0e3  # rad/s or m/s: far beyond anything physical here; larger means divergence
 
     def _sample_joint_positions(self, spawn_pose: np.ndarray) -> np.ndarray:

@@ -26,6 +26,24 @@ FRONT_WHEEL_BODIES = tuple(f"{leg}_WHEEL" for leg in FRONT_LEGS)
 FRONT_WHEEL_JOINTS = tuple(f"{leg}_WHEEL_joint" for leg in FRONT_LEGS)
 # Bodies whose contact with anything ends an episode (A.1 "robot in collision"): all but the wheels.
 COLLISION_BODIES = (BASE_BODY,) + tuple(f"{leg}_{part}" for leg in LEGS for part in ("HIP", "THIGH", "SHANK"))
+# Robot body pairs that no joint configuration brings within 2 cm of each other (1,000,000 uniform joint
+# configurations, hooks included: `python benchmarks/contact_pairs.py`, 2026-12-14). `sim.contact_excludes`
+# excludes them from collision detection; every pair that can touch (leg-leg, shank-base) stays tested.
+UNREACHABLE_BODY_PAIRS = (
+    ('LF_HIP', 'LF_WHEEL'), ('LF_HIP', 'LH_HIP'), ('LF_HIP', 'LH_THIGH'), ('LF_HIP', 'LH_WHEEL'),
+    ('LF_HIP', 'RF_HIP'), ('LF_HIP', 'RF_SHANK'), ('LF_HIP', 'RF_THIGH'), ('LF_HIP', 'RF_WHEEL'),
+    ('LF_HIP', 'RH_HIP'), ('LF_HIP', 'RH_SHANK'), ('LF_HIP', 'RH_THIGH'), ('LF_HIP', 'RH_WHEEL'),
+    ('LF_SHANK', 'RF_HIP'), ('LF_SHANK', 'RH_HIP'), ('LF_THIGH', 'LF_WHEEL'), ('LF_THIGH', 'LH_HIP'),
+    ('LF_THIGH', 'LH_THIGH'), ('LF_THIGH', 'RF_HIP'), ('LF_THIGH', 'RH_HIP'), ('LF_THIGH', 'RH_THIGH'),
+    ('LF_WHEEL', 'LH_HIP'), ('LF_WHEEL', 'RF_HIP'), ('LF_WHEEL', 'RH_HIP'), ('LF_WHEEL', 'base'),
+    ('LH_HIP', 'LH_WHEEL'), ('LH_HIP', 'RF_HIP'), ('LH_HIP', 'RF_SHANK'), ('LH_HIP', 'RF_THIGH'),
+    ('LH_HIP', 'RF_WHEEL'), ('LH_HIP', 'RH_HIP'), ('LH_HIP', 'RH_SHANK'), ('LH_HIP', 'RH_THIGH'),
+    ('LH_HIP', 'RH_WHEEL'), ('LH_SHANK', 'RF_HIP'), ('LH_SHANK', 'RH_HIP'), ('LH_THIGH', 'RF_HIP'),
+    ('LH_THIGH', 'RF_THIGH'), ('LH_THIGH', 'RH_HIP'), ('LH_WHEEL', 'RF_HIP'), ('LH_WHEEL', 'RH_HIP'),
+    ('LH_WHEEL', 'base'), ('RF_HIP', 'RF_WHEEL'), ('RF_HIP', 'RH_HIP'), ('RF_HIP', 'RH_THIGH'),
+    ('RF_HIP', 'RH_WHEEL'), ('RF_THIGH', 'RF_WHEEL'), ('RF_THIGH', 'RH_HIP'), ('RF_THIGH', 'RH_THIGH'),
+    ('RF_WHEEL', 'RH_HIP'), ('RF_WHEEL', 'base'), ('RH_HIP', 'RH_WHEEL'), ('RH_WHEEL', 'base'),
+)
 CAMERA = "head_camera"
 CAMERA_SITE = "camera"
 WHEEL_RADIUS = 0.1

@@ -28,6 +28,13 @@ def _add_hooks(spec: mujoco.MjSpec) -> None:
             )
 
 
+def _exclude_unreachable_pairs(spec: mujoco.MjSpec) -> None:
+    """Exclude the robot body pairs that no joint configuration brings into contact, so that MuJoCo's
+    collision phases never test them (benchmarks/contact_pairs.py found them)."""
+    for body1, body2 in C.UNREACHABLE_BODY_PAIRS:
+        spec.add_exclude(bodyname1=body1, bodyname2=body2)
+
+
 def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", sim: dict | None = None) -> mujoco.MjModel:
     """Compile the model of one task.
 
@@ -35,7 +42,8 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", si
         scene: "door" or "package".
         hooks: add the hooks to the front wheels (pull door).
         door_opens: "push" (away from the robot) or "pull" (towards it); door scene only.
-        sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, cone, impratio.
+        sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, tolerance,
+            ccd_iterations, cone, impratio, contact_excludes.
 
     Returns:
         The compiled model with the robot attached at the world origin.
@@ -46,6 +54,8 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", si
     spec = mujoco.MjSpec.from_file(str(C.SCENE_XML[scene]))
     if hooks:
         _add_hooks(spec)
+    if sim and sim["contact_excludes"]:
+        _exclude_unreachable_pairs(spec)
     if scene == "door":
         if door_opens not in ("push", "pull"):
             raise ValueError(f"door_opens must be 'push' or 'pull', got {door_opens!r}")
@@ -63,6 +73,8 @@ def apply_sim_options(model: mujoco.MjModel, sim: dict) -> None:
     model.opt.timestep = float(sim["timestep"])
     model.opt.iterations = int(sim["iterations"])
     model.opt.ls_iterations = int(sim["ls_iterations"])
+    model.opt.tolerance = float(sim["tolerance"])
+    model.opt.ccd_iterations = int(sim["ccd_iterations"])
     model.opt.impratio = float(sim["impratio"])
     for key, table in (("solver", _SOLVERS), ("cone", _CONES)):
         if sim[key] not in table:
