@@ -156,13 +156,14 @@ def summary(jobs: list[Job], out: Path) -> str:
                      "s_per_it": m["s_per_it"], "final_success": m.get("final_success"),
                      **{f"it_{int(lv * 100)}": m[lv][0] if m[lv] else "" for lv in LEVELS},
                      **{f"min_{int(lv * 100)}": round(m[lv][1], 2) if m[lv] else "" for lv in LEVELS}})
-    lines += ["", "| setting | seeds | reached 90% | median iterations to 50% / 90% (unreached count as the cap) | "
-              "median s / iteration |", "|---|---|---|---|---|"]
+    lines += ["", "| setting | seeds | reached 90% | median iterations to 50% / 90% (a run that has not reached "
+              "a level counts as its iterations so far, >) | median s / iteration |", "|---|---|---|---|---|"]
     for name, ms in by_setting.items():
         med = []
         for lv in LEVELS:
-            its = [m[lv][0] if m[lv] else m["iterations"] for m in ms]
-            med.append(f"{statistics.median(its):.0f}")
+            its = sorted((m[lv][0], "") if m[lv] else (m["iterations"], ">") for m in ms)
+            mid = its[(len(its) - 1) // 2] if len(its) % 2 else max(its[len(its) // 2 - 1: len(its) // 2 + 1])
+            med.append(f"{mid[1]}{mid[0]}")
         lines.append(f"| {name} | {len(ms)} | {sum(m[0.9] is not None for m in ms)}/{len(ms)} | "
                      f"{med[0]} / {med[1]} | {statistics.median(m['s_per_it'] for m in ms):.2f} |")
     if rows:

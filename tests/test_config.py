@@ -58,8 +58,8 @@ class TestOverrides:
             make("push_door", 2, nosie={"enabled": False})
 
     def test_make_applies_overrides(self):
-        env = make("push_door", 2, overrides=["env.sim.decimation=2"])
-        assert env.step_dt == pytest.approx(0.01)
+        env = make("push_door", 2, overrides=["env.sim.decimation=4"])
+        assert env.step_dt == pytest.approx(0.04)  # the default 10 ms physics, 4 substeps
 
     def test_invalid_enum_values(self):
         with pytest.raises(ValueError, match="sim.solver must be one of"):

@@ -90,10 +90,12 @@ class TestSameTrajectories:
 
 
 class TestStability:
-    @pytest.mark.parametrize("task", ["push_door", "pull_door", "package"])
-    def test_random_actions_cause_no_instability(self, task):
+    @pytest.mark.parametrize("task,actuator", [("push_door", "native"), ("pull_door", "native"),
+                                               ("package", "native"), ("push_door", "dc_motor")])
+    def test_random_actions_cause_no_instability(self, task, actuator):
         # CI-sized; benchmarks/physics_options.py --stability runs 4096 envs x 400 steps of each task.
-        env = make(task, 64, seed=1)
+        # dc_motor's PD is explicit at the physics rate, now 100 Hz: it must stay stable too.
+        env = make(task, 64, seed=1, control={"actuator": actuator})
         gen = torch.Generator().manual_seed(1)
         for _ in range(150):
             env.step(torch.randn(64, 16, generator=gen))

@@ -6,7 +6,7 @@ success condition and terminations through the `_task_*` hooks.
 
 Timing: joint, base and package states come from qpos/qvel (current). Other kinematic quantities (site
 and body positions of the door, wheels) and contact sensors are MuJoCo's values of the last physics
-substep, i.e. 5 ms behind, as after any mj_step: recomputing them costs ~10% throughput.
+substep, i.e. one substep (10 ms) behind, as after any mj_step: recomputing them costs ~10% throughput.
 """
 
 from __future__ import annotations
