@@ -5,6 +5,7 @@ same actions in the same process.
     python benchmarks/physics_options.py                          # the table of docs/benchmarks.md
     python benchmarks/physics_options.py --only "defaults" --num-envs 1024 4096
     python benchmarks/physics_options.py --task package --steps 50
+    python benchmarks/physics_options.py --policy docs/results/policies/push_door --only defaults   # door phase
     python benchmarks/physics_options.py --stability --num-envs 4096 --steps 400 --only defaults   # per task
 
 Every setting is a full env (rewards, terminations, resets, observations) of --task with its overrides.
@@ -36,6 +37,7 @@ SETTINGS: dict[str, tuple[list[str], list[str]]] = {
     PREVIOUS: (OLD, []),
     "4 ms x 5": (OLD, ["env.sim.timestep=0.004", "env.sim.decimation=5"]),
     "10 ms x 2, 20/10": (OLD, ["env.sim.timestep=0.01", "env.sim.decimation=2"]),
+    "20 ms x 1": (OLD, ["env.sim.timestep=0.02", "env.sim.decimation=1"]),
     "5 ms x 4, iterations 4/4": (OLD, ["env.sim.iterations=4", "env.sim.ls_iterations=4"]),
     "5 ms x 4, tolerance 1e-6": (OLD, ["env.sim.tolerance=1e-6"]),
     "5 ms x 4, ccd iterations 10": (OLD, ["env.sim.ccd_iterations=10"]),
@@ -57,16 +59,28 @@ def build(task: str, name: str, num_envs: int, seed: int, nthread: int):
     return make(task, num_envs, seed=seed, cfg=cfg)
 
 
-def measure(task: str, names: list[str], num_envs: int, steps: int, seed: int, nthread: int) -> dict:
+def load_run_policy(run: str, env):
+    """The deterministic policy of a run directory's latest checkpoint (see curiosity_rl.rollout)."""
+    from curiosity_rl.rollout import find_checkpoint, load_policy, load_run_config
+
+    return load_policy(env, load_run_config(run), find_checkpoint(run))
+
+
+def measure(task: str, names: list[str], num_envs: int, steps: int, seed: int, nthread: int,
+            policy_run: str | None = None) -> dict:
     envs = {name: build(task, name, num_envs, seed, nthread) for name in names}
     gen = torch.Generator().manual_seed(seed)
     actions = [torch.rand(num_envs, 16, generator=gen) * 2 - 1 for _ in range(steps + 5)]
+    policy = load_run_policy(policy_run, next(iter(envs.values()))) if policy_run else None
+    obs = {name: env.get_observations() for name, env in envs.items()}
     seconds = dict.fromkeys(names, 0.0)
     dones = dict.fromkeys(names, 0)
     for i, a in enumerate(actions):
         for name, env in envs.items():
+            if policy is not None:  # closed loop: each setting's robots act on their own states
+                a = policy(obs[name])
             start = time.perf_counter()
-            _, _, done, _ = env.step(a)
+            obs[name], _, done, _ = env.step(a)
             if i >= 5:  # the first steps warm caches and allocate
                 seconds[name] += time.perf_counter() - start
                 dones[name] += int(done.sum())
@@ -99,6 +113,8 @@ def main() -> None:
     parser.add_argument("--only", nargs="+", default=None, metavar="NAME",
                         help=f"settings besides the previous default, out of {list(SETTINGS)}")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--policy", default=None, metavar="RUN_DIR",
+                        help="act with this run's trained policy instead of U(-1, 1) actions (the door phase)")
     parser.add_argument("--stability", action="store_true",
                         help="count instabilities under N(0, 1) actions instead of timing (e.g. 4096 envs, 400 steps)")
     args = parser.parse_args()
@@ -108,7 +124,8 @@ def main() -> None:
     names = [PREVIOUS] + [n for n in (args.only or SETTINGS) if n != PREVIOUS]
     print(f"# {args.task}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores, batch threads "
           f"{args.threads or os.cpu_count()}, mujoco {mujoco.__version__}; {args.steps} policy steps of "
-          f"U(-1, 1) actions per setting, interleaved step by step")
+          f"{'the policy of ' + args.policy if args.policy else 'U(-1, 1) actions'} per setting, interleaved "
+          f"step by step")
     if args.stability:
         for n in args.num_envs:
             results = stability(args.task, names, n, args.steps, args.seed, args.threads)
@@ -118,7 +135,7 @@ def main() -> None:
                 print(f"| {name} | {r['instabilities']} | {r['dones']} |", flush=True)
         return
     for n in args.num_envs:
-        results = measure(args.task, names, n, args.steps, args.seed, args.threads)
+        results = measure(args.task, names, n, args.steps, args.seed, args.threads, args.policy)
         base = results[PREVIOUS]["rate"]
         print(f"\n| setting ({n} envs) | physics | env steps/s | vs previous default | dones | instabilities |")
         print("|---|---|---:|---:|---:|---:|")
