@@ -33,20 +33,24 @@ SMOOTH = 10  # trailing-mean window of the success rate, as in curiosity_rl.repo
 LEVELS = (0.5, 0.9)
 
 # name -> extra train.py arguments on top of the defaults (the cpu profile and experiments/common.yaml)
+E512 = ["--num-envs", "512"]
 SETTINGS: dict[str, list[str]] = {
     "defaults": [],
     "physics 5ms x4": ["--overlay", "experiments/ablations/physics_5ms.yaml"],
-    "512 envs": ["--num-envs", "512"],
+    "256 envs": ["--num-envs", "256"],
+    "512 envs": E512,
     "2048 envs": ["--num-envs", "2048"],
     "48 steps": ["--set", "train.num_steps_per_env=48"],
-    "512 envs 48 steps": ["--num-envs", "512", "--set", "train.num_steps_per_env=48"],
-    "ppo 3 epochs 2 minibatches": ["--set", "train.algorithm.num_learning_epochs=3",
-                                   "--set", "train.algorithm.num_mini_batches=2"],
-    "ppo 5 epochs 8 minibatches": ["--set", "train.algorithm.num_mini_batches=8"],
-    "networks [256,128,64]": ["--set", "train.actor.hidden_dims=[256,128,64]",
-                              "--set", "train.critic.hidden_dims=[256,128,64]"],
-    "networks [64,64]": ["--set", "train.actor.hidden_dims=[64,64]", "--set", "train.critic.hidden_dims=[64,64]"],
-    "init std 0.5": ["--set", "train.actor.distribution_cfg.init_std=0.5"],
+    "512 envs, 48 steps": E512 + ["--set", "train.num_steps_per_env=48"],
+    "512 envs, 12 steps": E512 + ["--set", "train.num_steps_per_env=12"],
+    "512 envs, ppo 3 epochs 2 minibatches": E512 + ["--set", "train.algorithm.num_learning_epochs=3",
+                                                    "--set", "train.algorithm.num_mini_batches=2"],
+    "512 envs, ppo 5 epochs 2 minibatches": E512 + ["--set", "train.algorithm.num_mini_batches=2"],
+    "512 envs, networks [256,128,64]": E512 + ["--set", "train.actor.hidden_dims=[256,128,64]",
+                                               "--set", "train.critic.hidden_dims=[256,128,64]"],
+    "512 envs, networks [64,64]": E512 + ["--set", "train.actor.hidden_dims=[64,64]",
+                                          "--set", "train.critic.hidden_dims=[64,64]"],
+    "512 envs, init std 0.5": E512 + ["--set", "train.actor.distribution_cfg.init_std=0.5"],
 }
 
 

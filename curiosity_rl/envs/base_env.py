@@ -99,6 +99,9 @@ class LocoManipEnv(VecEnv):
         self.prev_actions = np.zeros_like(self.actions)
         self._prev_joint_vel = np.zeros((self.num_envs, self.num_actions))
         self.instability_count = 0
+        # Callables observer(env, state, terminations, time_outs, done_ids), run every step before the done envs
+        # are reset: what diagnostics read of an episode's last step.
+        self.step_observers: list = []
         self.step_success = np.zeros(self.num_envs, dtype=bool)
         self.spawn_xy = np.zeros((self.num_envs, 2))  # the drawn initial pose, for evaluate.py's records
         self.spawn_yaw = np.zeros(self.num_envs)
@@ -266,6 +269,8 @@ class LocoManipEnv(VecEnv):
         dones = terminated | time_outs
         log = self._step_log(state, unstable)
         done_ids = np.flatnonzero(dones)
+        for observer in self.step_observers:  # diagnostics (curiosity_rl.diagnose); empty in training
+            observer(self, state, {**terminations, "instability": unstable}, time_outs, done_ids)
         if done_ids.size:
             log.update(self._episode_log(done_ids, state, terminations, time_outs, unstable))
             self._reset_envs(done_ids)

@@ -1,0 +1,248 @@
+"""What a policy does and why its episodes end: `python -m curiosity_rl.diagnose --run <run dir>`.
+
+Runs one episode per env (as evaluate.py) with the run's stochastic-free policy, or a random one with
+`--task ... --random-policy`, and records per episode:
+  - how it ended: time-out, or each termination that fired on its last step (collision, base_low, ...);
+  - for collisions, which robot body touched what: the contacts of that last step, each as
+    <robot body> x <partner>, the partner being floor, wall, door, handle, table, bin, package, or the
+    robot's own body it touched (legs crossing);
+  - door tasks: the largest and the final hinge angle, the largest handle angle, whether the door was
+    unlocked, and the fraction of steps on which a hook (pull door) or a front wheel touched the door or
+    the handle (on `--contact-envs` envs, sampled every step);
+  - package: the largest displacement of the package, its final distance to the bin, the fraction of steps
+    with a front wheel on it.
+Writes <out>/episodes.csv (one row per episode), <out>/collisions.csv (contact pairs at collision
+terminations, counted), <out>/hinge.png (door tasks: histograms of the largest and final hinge angle) and
+prints a summary. Contacts are recomputed with mj_forward on the episode's last state, in Python, for the
+terminated envs only: a diagnostic, not something training pays for.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from curiosity_rl.envs import constants as C
+from curiosity_rl.evaluate import write_csv
+
+WHEEL_BODIES = set(C.WHEEL_BODIES)
+
+
+def partner_name(model: mujoco.MjModel, geom: int) -> str:
+    """What a geom is, for the tables: a robot body's name, or the scene object it belongs to."""
+    body = model.geom_bodyid[geom]
+    if model.body_rootid[body] == model.body(C.BASE_BODY).id:
+        return model.body(body).name
+    name = model.geom(geom).name
+    for prefix, label in (("wall", "wall"), ("door_panel", "door"), ("handle", "handle"), ("table", "table"),
+                          ("bin", "bin"), ("package", "package"), ("floor", "floor")):
+        if name.startswith(prefix):
+            return label
+    return name or f"geom{geom}"
+
+
+class ContactReader:
+    """Contacts of single envs of a batch, recomputed from their state."""
+
+    def __init__(self, env):
+        self.env = env
+        self.model = env.batch.get_model(0)
+        self.data = mujoco.MjData(self.model)
+        self.robot_root = self.model.body(C.BASE_BODY).id
+
+    def pairs(self, sim: int) -> list[tuple[str, str]]:
+        """(robot part, partner) of every contact of env `sim` that involves the robot."""
+        self.env.batch.get_model(sim, model=self.model)
+        self.env.batch.get_data(sim, data=self.data)
+        mujoco.mj_forward(self.model, self.data)
+        out = []
+        for con in self.data.contact[: self.data.ncon]:
+            a, b = partner_name(self.model, con.geom1), partner_name(self.model, con.geom2)
+            geom_a, geom_b = self.model.geom(con.geom1).name, self.model.geom(con.geom2).name
+            robot_a = self.model.body_rootid[self.model.geom_bodyid[con.geom1]] == self.robot_root
+            robot_b = self.model.body_rootid[self.model.geom_bodyid[con.geom2]] == self.robot_root
+            if not (robot_a or robot_b):
+                continue
+            if robot_b and not robot_a:
+                a, b, geom_a, geom_b = b, a, geom_b, geom_a
+            if "hook" in geom_a:
+                a = geom_a.rsplit("_", 1)[0]  # LF_hook
+            out.append((a, b if "hook" not in geom_b else geom_b.rsplit("_", 1)[0]))
+        return out
+
+
+class EpisodeRecorder:
+    """A step observer of the env (env.step_observers) that fills one record per finished episode."""
+
+    def __init__(self, env, contact_envs: int):
+        self.env = env
+        self.reader = ContactReader(env)
+        self.task_kind = env.task_kind
+        n = env.num_envs
+        self.contact_envs = np.arange(min(contact_envs, n))
+        self.steps = np.zeros(n)
+        self.max_hinge = np.zeros(n)
+        self.max_handle = np.zeros(n)
+        self.touch_steps = collections.defaultdict(lambda: np.zeros(n))
+        self.max_package_shift = np.zeros(n)
+        self.records: list[dict] = []
+        self.collisions: collections.Counter = collections.Counter()
+        self.finished = np.zeros(n, dtype=bool)
+
+    def __call__(self, env, state, terminations, time_outs, done_ids) -> None:
+        live = ~self.finished
+        self.steps[live] += 1
+        if self.task_kind == "door":
+            self.max_hinge = np.maximum(self.max_hinge, state["q_hinge"])
+            self.max_handle = np.maximum(self.max_handle, state["q_handle"])
+        else:
+            shift = np.linalg.norm(state["package_pos"][:, :2] - env.package_start, axis=1)
+            self.max_package_shift = np.maximum(self.max_package_shift, shift)
+        for sim in self.contact_envs[live[self.contact_envs]]:
+            touched = {self._touch_label(a, b) for a, b in self.reader.pairs(int(sim))}
+            for label in touched - {None}:
+                self.touch_steps[label][sim] += 1
+        for sim in done_ids:
+            if self.finished[sim]:
+                continue
+            self.finished[sim] = True
+            reasons = [name for name, flags in terminations.items() if flags[sim]]
+            reason = "+".join(reasons) if reasons else ("time_out" if time_outs[sim] else "unknown")
+            record = {"env": int(sim), "end": reason, "success": bool(env.step_success[sim]),
+                      "length_s": float(self.steps[sim] * env.step_dt)}
+            if "collision" in reasons:
+                pairs = sorted({(a, b) for a, b in self.reader.pairs(int(sim)) if a not in WHEEL_BODIES
+                                and "hook" not in a})
+                record["collision_contacts"] = " ".join(f"{a}x{b}" for a, b in pairs)
+                self.collisions.update(pairs)
+            else:
+                record["collision_contacts"] = ""
+            if self.task_kind == "door":
+                record |= {"max_hinge_rad": float(self.max_hinge[sim]), "final_hinge_rad": float(state["q_hinge"][sim]),
+                           "max_handle_rad": float(self.max_handle[sim]), "unlocked": bool(env.unlocked[sim])}
+            else:
+                record |= {"max_package_shift_m": float(self.max_package_shift[sim]),
+                           "final_package_bin_m": float(state["package_bin_dist"][sim])}
+            if sim in self.contact_envs:
+                for label, counts in self.touch_steps.items():
+                    record[f"touch_{label}"] = float(counts[sim] / max(1.0, self.steps[sim]))
+            self.records.append(record)
+
+    def _touch_label(self, robot_part: str, partner: str) -> str | None:
+        """Front-wheel and hook contacts with the task's objects, the interactions the task needs."""
+        if partner not in ("door", "handle", "package"):
+            return None
+        if "hook" in robot_part:
+            return f"hook_{partner}"
+        if robot_part in C.FRONT_WHEEL_BODIES:
+            return f"wheel_{partner}"
+        return None
+
+
+def diagnose(env, policy, contact_envs: int) -> EpisodeRecorder:
+    """Run every env for one episode with `policy`; returns the filled recorder."""
+    recorder = EpisodeRecorder(env, contact_envs)
+    env.step_observers.append(recorder)
+    obs = env.reset()
+    try:
+        for _ in range(env.max_episode_length):
+            obs, _, _, _ = env.step(policy(obs))
+            if recorder.finished.all():
+                break
+    finally:
+        env.step_observers.remove(recorder)
+    return recorder
+
+
+def summary(recorder: EpisodeRecorder) -> str:
+    records = recorder.records
+    n = len(records)
+    lines = [f"{n} episodes: success {sum(r['success'] for r in records) / n:.3f}", "", "how episodes ended:"]
+    for end, count in collections.Counter(r["end"] for r in records).most_common():
+        lines.append(f"  {end:<34} {count / n:6.1%}")
+    if recorder.collisions:
+        lines += ["", "contacts at collision terminations (robot part x partner; an episode may list several):"]
+        for (a, b), count in recorder.collisions.most_common(20):
+            lines.append(f"  {a + ' x ' + b:<34} {count}")
+    if recorder.task_kind == "door":
+        hinge = np.array([r["max_hinge_rad"] for r in records])
+        final = np.array([r["final_hinge_rad"] for r in records])
+        lines += ["", f"door unlocked in {np.mean([r['unlocked'] for r in records]):.1%} of episodes; largest hinge "
+                  f"angle: median {np.median(hinge):.2f} rad, >= 0.5 rad in {np.mean(hinge >= 0.5):.1%}, "
+                  f">= 1.5 rad in {np.mean(hinge >= 1.5):.1%}; final angle in [1.5, 2.1] in "
+                  f"{np.mean((final > 1.5) & (final < 2.1)):.1%}"]
+    touch = sorted({k for r in records for k in r if k.startswith("touch_")})
+    sampled = [r for r in records if touch and touch[0] in r]
+    if sampled:
+        lines += ["", f"fraction of steps touching (mean over {len(sampled)} sampled episodes):"]
+        for key in touch:
+            values = [r.get(key, 0.0) for r in sampled]
+            lines.append(f"  {key[6:]:<20} {np.mean(values):.3f} (any contact in {np.mean(np.array(values) > 0):.1%})")
+    return "\n".join(lines)
+
+
+def plot_hinge(recorder: EpisodeRecorder, path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    bins = np.linspace(0.0, 2.4, 25)
+    fig, ax = plt.subplots(figsize=(4.6, 3.2))
+    for key, label in (("max_hinge_rad", "largest in the episode"), ("final_hinge_rad", "at the episode's end")):
+        ax.hist([r[key] for r in recorder.records], bins=bins, alpha=0.6, label=label)
+    ax.axvspan(1.5, 2.1, color="green", alpha=0.12, label="success window")
+    ax.set_xlabel("hinge angle (rad)")
+    ax.set_ylabel("episodes")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from curiosity_rl.rollout import RunError, open_rollout
+
+    parser = argparse.ArgumentParser(prog="python -m curiosity_rl.diagnose", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--run", default=None, help="training run directory")
+    parser.add_argument("--task", default=None, help="with --random-policy and no --run")
+    parser.add_argument("--random-policy", action="store_true")
+    parser.add_argument("--checkpoint", default=None)
+    parser.add_argument("--episodes", type=int, default=512, help="one per env")
+    parser.add_argument("--contact-envs", type=int, default=32, help="envs whose contacts are read every step")
+    parser.add_argument("--seed", type=int, default=12345)
+    parser.add_argument("--out", default=None, help="output directory (default: <run>/diagnose)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    args = parser.parse_args(argv)
+    try:
+        if args.episodes < 1:
+            raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+        env, policy, cfg = open_rollout(args.run, args.task, args.episodes, args.seed, args.checkpoint,
+                                        random=args.random_policy, overrides=list(args.set))
+    except (RunError, ValueError, FileNotFoundError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else (Path(args.run) / "diagnose" if args.run else Path("diagnose"))
+    recorder = diagnose(env, policy, args.contact_envs)
+    out.mkdir(parents=True, exist_ok=True)
+    columns = sorted({k for r in recorder.records for k in r}, key=lambda k: (k.startswith("touch_"), k))
+    write_csv(out / "episodes.csv", [{c: r.get(c, "") for c in columns} for r in recorder.records], columns)
+    write_csv(out / "collisions.csv", [{"robot_part": a, "partner": b, "episodes": n}
+                                       for (a, b), n in recorder.collisions.most_common()],
+              ["robot_part", "partner", "episodes"])
+    if recorder.task_kind == "door":
+        plot_hinge(recorder, out / "hinge.png", f"{args.run or args.task}")
+    print(summary(recorder))
+    print(f"written: {out}/episodes.csv, collisions.csv" + (", hinge.png" if recorder.task_kind == "door" else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

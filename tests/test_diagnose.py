@@ -1,0 +1,59 @@
+"""Episode diagnostics: how episodes end, collision partners, door and package statistics."""
+
+import csv
+
+
+from curiosity_rl import diagnose as D
+from curiosity_rl.envs import make
+from curiosity_rl.rollout import random_policy
+from tests.conftest import quadruped_env
+
+
+def _read(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class TestContactReader:
+    def test_base_on_the_floor_names_both(self):
+        env = quadruped_env("push_door", 2, seed=0)
+        env.qpos[0, env.base_qadr + 2] = 0.05  # base sunk into the floor
+        pairs = D.ContactReader(env).pairs(0)
+        assert ("base", "floor") in pairs
+
+    def test_crossed_legs_name_the_other_leg(self):
+        env = quadruped_env("push_door", 2, seed=0)
+        env.qpos[1, env.base_qadr + 2] = 5.0  # in the air: only self-contacts
+        lf, rf = env.act_qadr[0], env.act_qadr[3]  # LF_HAA, RF_HAA
+        env.qpos[1, lf], env.qpos[1, rf] = -0.72, 0.72  # both front legs swung inwards until they cross
+        pairs = D.ContactReader(env).pairs(1)
+        assert pairs and all(b not in ("floor", "door", "wall") for _, b in pairs)
+        assert any(a.startswith("LF") and b.startswith("RF") or a.startswith("RF") and b.startswith("LF") for a, b in pairs)
+
+
+class TestDiagnose:
+    def test_every_episode_recorded_once_with_its_end(self):
+        env = make("pull_door", 16, seed=3)
+        recorder = D.diagnose(env, random_policy(16, 16, seed=3), contact_envs=4)
+        assert sorted(r["env"] for r in recorder.records) == list(range(16))
+        ends = {r["end"] for r in recorder.records}
+        assert ends <= {"time_out", "collision", "base_low", "base_low+collision", "instability"}
+        for r in recorder.records:
+            assert 0.0 <= r["max_hinge_rad"] <= 2.4 + 1e-6 and r["length_s"] > 0
+            if "collision" in r["end"] and r["collision_contacts"]:
+                assert "x" in r["collision_contacts"]
+        assert not env.step_observers  # removed afterwards
+
+    def test_cli_writes_tables(self, tmp_path, capsys):
+        out = tmp_path / "diag"
+        assert D.main(["--task", "package", "--random-policy", "--episodes", "8", "--contact-envs", "2",
+                       "--out", str(out)]) == 0
+        rows = _read(out / "episodes.csv")
+        assert len(rows) == 8 and "final_package_bin_m" in rows[0]
+        assert (out / "collisions.csv").exists()
+        assert "episodes: success" in capsys.readouterr().out
+
+    def test_bad_input(self, capsys):
+        assert D.main(["--task", "pull_door", "--episodes", "4"]) == 2  # no trained policy without --run
+        assert "random-policy" in capsys.readouterr().err
+        assert D.main(["--task", "pull_door", "--random-policy", "--episodes", "0"]) == 2
