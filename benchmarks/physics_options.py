@@ -124,8 +124,9 @@ def main() -> None:
     names = [PREVIOUS] + [n for n in (args.only or SETTINGS) if n != PREVIOUS]
     print(f"# {args.task}, {platform.processor() or platform.machine()}, {os.cpu_count()} cores, batch threads "
           f"{args.threads or os.cpu_count()}, mujoco {mujoco.__version__}; {args.steps} policy steps of "
-          f"{'the policy of ' + args.policy if args.policy else 'U(-1, 1) actions'} per setting, interleaved "
-          f"step by step")
+          + ("N(0, 1) actions per setting, one setting after another" if args.stability else
+             f"{'the policy of ' + args.policy if args.policy else 'U(-1, 1) actions'} per setting, "
+             f"interleaved step by step"))
     if args.stability:
         for n in args.num_envs:
             results = stability(args.task, names, n, args.steps, args.seed, args.threads)

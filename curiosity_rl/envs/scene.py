@@ -35,7 +35,8 @@ def _exclude_unreachable_pairs(spec: mujoco.MjSpec) -> None:
         spec.add_exclude(bodyname1=body1, bodyname2=body2)
 
 
-def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", sim: dict | None = None) -> mujoco.MjModel:
+def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", sim: dict | None = None,
+                edit=None) -> mujoco.MjModel:
     """Compile the model of one task.
 
     Args:
@@ -44,6 +45,7 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", si
         door_opens: "push" (away from the robot) or "pull" (towards it); door scene only.
         sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, tolerance,
             ccd_iterations, cone, impratio, contact_excludes.
+        edit: a function of the MjSpec run before compiling, for probes that add to the scene (a weld).
 
     Returns:
         The compiled model with the robot attached at the world origin.
@@ -62,6 +64,8 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", si
         if door_opens == "pull":
             # A positive hinge angle then swings the free edge towards the robot (-x).
             spec.joint(C.DOOR_HINGE).axis = [0.0, 0.0, 1.0]
+    if edit is not None:
+        edit(spec)
     model = spec.compile()
     if sim:
         apply_sim_options(model, sim)
