@@ -24,19 +24,21 @@ from pathlib import Path
 
 # name, num_envs, hidden dims (actor = critic), torch threads, MuJoCo threads, runs at once, extra --set
 SETTINGS = [
-    ("cpu profile", 1024, "[128,64,32]", 2, 2, 1, []),
-    ("previous physics (5 ms x 4)", 1024, "[128,64,32]", 2, 2, 1, ["env.sim.timestep=0.005", "env.sim.decimation=4"]),
-    ("512 envs", 512, "[128,64,32]", 2, 2, 1, []),
+    ("cpu profile", 512, "[128,64,32]", 2, 2, 1, []),
+    ("previous defaults (1024 envs, 5 ms x 4)", 1024, "[128,64,32]", 2, 2, 1,
+     ["env.sim.timestep=0.005", "env.sim.decimation=4"]),
+    ("1024 envs", 1024, "[128,64,32]", 2, 2, 1, []),
     ("2048 envs", 2048, "[128,64,32]", 2, 2, 1, []),
-    ("48 steps", 1024, "[128,64,32]", 2, 2, 1, ["train.num_steps_per_env=48"]),
-    ("ppo 3 epochs 2 minibatches", 1024, "[128,64,32]", 2, 2, 1,
+    ("256 envs", 256, "[128,64,32]", 2, 2, 1, []),
+    ("48 steps", 512, "[128,64,32]", 2, 2, 1, ["train.num_steps_per_env=48"]),
+    ("ppo 3 epochs 2 minibatches", 512, "[128,64,32]", 2, 2, 1,
      ["train.algorithm.num_learning_epochs=3", "train.algorithm.num_mini_batches=2"]),
-    ("networks [256,128,64]", 1024, "[256,128,64]", 2, 2, 1, []),
-    ("paper networks", 1024, "[512,256,128]", 2, 2, 1, []),
-    ("torch 1, mujoco 2 threads", 1024, "[128,64,32]", 1, 2, 1, []),
-    ("torch 2, mujoco 1 thread", 1024, "[128,64,32]", 2, 1, 1, []),
-    ("1 thread", 1024, "[128,64,32]", 1, 1, 1, []),
-    ("2 runs x 1 thread", 1024, "[128,64,32]", 1, 1, 2, []),
+    ("networks [256,128,64]", 512, "[256,128,64]", 2, 2, 1, []),
+    ("paper networks", 512, "[512,256,128]", 2, 2, 1, []),
+    ("torch 1, mujoco 2 threads", 512, "[128,64,32]", 1, 2, 1, []),
+    ("torch 2, mujoco 1 thread", 512, "[128,64,32]", 2, 1, 1, []),
+    ("1 thread", 512, "[128,64,32]", 1, 1, 1, []),
+    ("2 runs x 1 thread", 512, "[128,64,32]", 1, 1, 2, []),
 ]
 WARMUP = 2
 
