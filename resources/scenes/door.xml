@@ -24,9 +24,11 @@
     <body name="door" pos="1.5 -0.47 0">
       <joint name="door_hinge" type="hinge" axis="0 0 -1" range="0 2.4" limited="true" armature="0.1"/>
       <geom name="door_panel" type="box" pos="0 0.47 1.01" size="0.02 0.46 1.0" mass="15" rgba="0.55 0.35 0.2 1"/>
-      <body name="door_handle" pos="-0.045 0.8 1.0">
+      <!-- The lever stands 60 mm off the door face (its axis; 46 mm clear behind it), as residential lever
+           handles do: room for a 24 mm hook between lever and door. -->
+      <body name="door_handle" pos="-0.07 0.8 1.0">
         <joint name="door_handle_joint" type="hinge" axis="1 0 0" range="0 0.8" limited="true" armature="0.002"/>
-        <geom name="handle_shaft" type="capsule" fromto="0.025 0 0 -0.01 0 0" size="0.012" mass="0.1" rgba="0.75 0.75 0.78 1"/>
+        <geom name="handle_shaft" type="capsule" fromto="0.05 0 0 -0.01 0 0" size="0.012" mass="0.1" rgba="0.75 0.75 0.78 1"/>
         <geom name="handle_lever" type="capsule" fromto="-0.01 0 0 -0.01 -0.13 0" size="0.014" mass="0.2" rgba="0.75 0.75 0.78 1"/>
         <site name="handle_marker" pos="0 0 0" size="0.02" rgba="1 0.5 0 1"/>
       </body>
