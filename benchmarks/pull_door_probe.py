@@ -92,7 +92,8 @@ class PullProbe:
                               objtype=mujoco.mjtObj.mjOBJ_BODY, solref=[0.02, 1.0],
                               data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0])
 
-        m = self.m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], edit=add_anchor)
+        m = self.m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], edit=add_anchor,
+                                 handle_standoff=float(cfg["task"]["door"]["handle_standoff"]))
         configure_actuators(m, cfg["control"]["actuator"],
                             MotorParams.from_config(cfg["control"], C.NUM_LEG_JOINTS, len(C.WHEEL_JOINTS)),
                             C.NUM_LEG_JOINTS)

@@ -94,3 +94,27 @@ def load_task_config(task: str, overlays: list[str | Path] = (), overrides: list
             overlay = EXPERIMENTS_DIR / overlay
         cfg = strict_merge(cfg, _read_yaml(overlay), str(overlay))
     return apply_overrides(cfg, list(overrides))
+
+
+# Keys added after runs were saved whose default today differs from the behaviour of those runs: a saved
+# config without the key gets the old value here, so that resuming, playing or evaluating an old run keeps
+# its world (other new keys' defaults already keep the earlier behaviour).
+LEGACY_VALUES: dict[tuple[str, ...], Any] = {
+    ("env", "task", "door", "handle_standoff"): 0.035,  # issue 11 moved the lever to 0.06 m
+}
+
+
+def fill_legacy_values(saved: dict) -> list[str]:
+    """Insert LEGACY_VALUES into a saved run config that predates them; returns the dotted keys filled."""
+    filled = []
+    for path, value in LEGACY_VALUES.items():
+        section = saved
+        for key in path[:-1]:
+            if not isinstance(section.get(key), dict):
+                break
+            section = section[key]
+        else:
+            if path[-1] not in section:
+                section[path[-1]] = copy.deepcopy(value)
+                filled.append(".".join(path))
+    return filled

@@ -18,7 +18,7 @@ import torch
 import yaml
 from tensordict import TensorDict
 
-from curiosity_rl.config import apply_overrides, load_task_config, strict_merge
+from curiosity_rl.config import apply_overrides, fill_legacy_values, load_task_config, strict_merge
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.base_env import LocoManipEnv
 
@@ -49,6 +49,7 @@ def load_run_config(run_dir: str | Path) -> dict:
     if not path.is_file():
         raise RunError(f"{run_dir} is not a training run: it has no {CONFIG_FILE}")
     saved = yaml.safe_load(path.read_text())
+    fill_legacy_values(saved)
     defaults = load_task_config(REGISTRY[task_of(saved)][1])
     return strict_merge(defaults, saved, str(path))
 

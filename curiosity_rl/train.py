@@ -19,7 +19,7 @@ from pathlib import Path
 import torch
 import yaml
 
-from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError, load_task_config
+from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError, fill_legacy_values, load_task_config
 from curiosity_rl.csv_logging import CsvLogWriter, ProgressLogger
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.rnd import obs_groups_for, rnd_cfg_from_yaml
@@ -135,13 +135,16 @@ def prepare_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
     if not saved_path.exists():
         raise FileNotFoundError(f"--resume: no run to resume in {run_dir} (no {CONFIG_FILE})")
     saved = yaml.safe_load(saved_path.read_text())
+    legacy = fill_legacy_values(saved)
     added = _fill_missing_keys(saved, cfg)
     if added:
         print(f"note: {run_dir} predates the config keys {added}; it continues with today's values")
     diffs = _config_differences(_without_execution_keys(saved), _without_execution_keys(cfg))
     if diffs:
+        hint = (f"\n(the run predates {legacy}, whose values for older runs differ from today's defaults: pass "
+                f"them with --set or the overlay in experiments/ablations/)" if legacy else "")
         raise ConfigError("--resume: the command line resolves to a different config than the run's:\n  "
-                          + "\n  ".join(diffs))
+                          + "\n  ".join(diffs) + hint)
     if saved != cfg:  # only execution settings differ: record the ones this continuation uses
         saved_path.write_text(yaml.safe_dump(cfg, sort_keys=False))
     return checkpoint

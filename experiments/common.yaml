@@ -108,6 +108,7 @@ env:
       hooks: false
       success_range: [1.5, 2.1]  # rad, eq. (2)
       unlock_threshold: 0.45     # rad of handle press that unlatches the door
+      handle_standoff: 0.06      # m, door face to the lever's axis (0.035 until issue 11: no room for a hook)
     package:
       bin_height: 1.0            # m above the bin floor that still counts as "above the bin" (eq. 3)
       near_bin_margin: 0.3       # m around the bin where the package may leave table and wheels

@@ -72,6 +72,9 @@ DOOR_HANDLE_BODY = "door_handle"
 DOOR_HANDLE = "door_handle_joint"
 DOOR_LATCH = "door_latch"
 HANDLE_MARKER_SITE = "handle_marker"
+DOOR_HALF_THICKNESS = 0.02  # m, door_panel's half size along x (door.xml)
+LEVER_OFFSET = 0.01  # m, the lever's axis in front of the handle body's origin (door.xml)
+LEVER_RADIUS = 0.014  # m (door.xml)
 
 # Package scene.
 PACKAGE_BODY = "package"

@@ -26,7 +26,8 @@ class DoorEnv(LocoManipEnv):
 
     def _task_model_kwargs(self) -> dict:
         door = self.env_cfg["task"]["door"]
-        return {"hooks": bool(door["hooks"]), "door_opens": door["opens"]}
+        return {"hooks": bool(door["hooks"]), "door_opens": door["opens"],
+                "handle_standoff": float(door["handle_standoff"])}
 
     def _task_setup(self) -> None:
         m = self.model

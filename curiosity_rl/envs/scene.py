@@ -35,14 +35,26 @@ def _exclude_unreachable_pairs(spec: mujoco.MjSpec) -> None:
         spec.add_exclude(bodyname1=body1, bodyname2=body2)
 
 
-def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", sim: dict | None = None,
-                edit=None) -> mujoco.MjModel:
+def _set_handle_standoff(spec: mujoco.MjSpec, standoff: float) -> None:
+    """Place the lever `standoff` m off the door face; the shaft spans the distance (door.xml's layout:
+    face at x = -DOOR_HALF_THICKNESS of the door frame, lever C.LEVER_OFFSET in front of the handle frame)."""
+    if not 2 * C.LEVER_RADIUS <= standoff <= 0.2:
+        raise ValueError(f"task.door.handle_standoff must lie in [{2 * C.LEVER_RADIUS}, 0.2] m, got {standoff}")
+    handle = spec.body(C.DOOR_HANDLE_BODY)
+    x = -(C.DOOR_HALF_THICKNESS + standoff - C.LEVER_OFFSET)
+    handle.pos = [x, handle.pos[1], handle.pos[2]]
+    spec.geom("handle_shaft").fromto = [standoff - C.LEVER_OFFSET, 0.0, 0.0, -C.LEVER_OFFSET, 0.0, 0.0]
+
+
+def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", handle_standoff: float | None = None,
+                sim: dict | None = None, edit=None) -> mujoco.MjModel:
     """Compile the model of one task.
 
     Args:
         scene: "door" or "package".
         hooks: add the hooks to the front wheels (pull door).
         door_opens: "push" (away from the robot) or "pull" (towards it); door scene only.
+        handle_standoff: distance of the lever's axis from the door face, m; None keeps door.xml's.
         sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, tolerance,
             ccd_iterations, cone, impratio, contact_excludes.
         edit: a function of the MjSpec run before compiling, for probes that add to the scene (a weld).
@@ -64,6 +76,8 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", si
         if door_opens == "pull":
             # A positive hinge angle then swings the free edge towards the robot (-x).
             spec.joint(C.DOOR_HINGE).axis = [0.0, 0.0, 1.0]
+        if handle_standoff is not None:
+            _set_handle_standoff(spec, handle_standoff)
     if edit is not None:
         edit(spec)
     model = spec.compile()

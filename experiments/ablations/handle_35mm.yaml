@@ -1,0 +1,7 @@
+# The door handle of the first release (until issue 11): the lever's axis 35 mm off the door face, which
+# leaves 21 mm behind the lever, less than the pull-door hook's 24 mm. Push- and pull-door results in
+# docs/results dated before the pull-door issue used it; rerun one with --overlay experiments/ablations/handle_35mm.yaml.
+env:
+  task:
+    door:
+      handle_standoff: 0.035

@@ -1,0 +1,77 @@
+"""The pull door can be opened and held with the trained robot's leg, hook, actuators and limits
+(benchmarks/pull_door_probe.py, issue 11): a scripted right-leg motion with the base carried by a weld."""
+
+import importlib.util
+from pathlib import Path
+
+import mujoco
+import pytest
+
+from curiosity_rl.config import load_task_config
+from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.scene import build_model
+
+PROBE = Path(__file__).resolve().parents[1] / "benchmarks" / "pull_door_probe.py"
+
+
+def _probe_module():
+    spec = importlib.util.spec_from_file_location("pull_door_probe", PROBE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _gap_behind_lever(standoff):
+    cfg = load_task_config("pull_door")["env"]
+    m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], handle_standoff=standoff)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    lever, panel = m.geom("handle_lever"), m.geom("door_panel")
+    door_face_x = d.geom_xpos[panel.id][0] - panel.size[0]
+    return door_face_x - (d.geom_xpos[lever.id][0] + lever.size[0]), d.geom_xpos[lever.id][0]
+
+
+def test_lever_leaves_room_for_the_hook():
+    """At the default standoff the gap between the lever's back and the door face is wider than the hook
+    bar (24 mm); the pre-issue-11 standoff of 35 mm left 21 mm."""
+    standoff = float(load_task_config("pull_door")["env"]["task"]["door"]["handle_standoff"])
+    gap, _ = _gap_behind_lever(standoff)
+    assert gap > 2 * C.HOOK_RADIUS + 0.01, f"gap {gap:.3f} m behind the lever"
+    old_gap, old_x = _gap_behind_lever(0.035)
+    assert abs(old_gap - 0.021) < 1e-9 and abs(old_x - 1.445) < 1e-9  # door.xml's layout before issue 11
+    assert abs(_gap_behind_lever(None)[0] - gap) < 1e-9  # door.xml itself carries the default
+
+
+def test_handle_standoff_out_of_range_is_refused():
+    with pytest.raises(ValueError, match="handle_standoff"):
+        build_model("door", handle_standoff=0.01)
+
+
+def test_scripted_pull_opens_and_holds_the_door():
+    probe = _probe_module()
+    result = probe.PullProbe(probe.DoorParams()).run()
+    assert result.unlocked_at is not None, result.phases
+    assert 1.5 < result.hinge < 2.1, result.phases
+    assert not result.collisions, result.collisions
+
+
+def test_old_handle_overlay_builds_the_old_lever():
+    from curiosity_rl.config import EXPERIMENTS_DIR
+    from curiosity_rl.envs import make
+    cfg = load_task_config("push_door", overlays=[EXPERIMENTS_DIR / "ablations" / "handle_35mm.yaml"])
+    env = make("push_door", 2, seed=0, cfg=cfg)
+    lever_x = env.model.geom_pos[env.model.geom("handle_lever").id][0] + env.model.body_pos[env.model.body(C.DOOR_HANDLE_BODY).id][0]
+    assert abs(lever_x - (-0.055)) < 1e-9  # door frame: face at -0.02, lever 35 mm in front of it
+
+
+def test_runs_saved_before_the_standoff_key_keep_the_old_lever(tmp_path):
+    """play / evaluate of a run whose config predates `handle_standoff` rebuild its 35 mm lever."""
+    import yaml
+    from curiosity_rl.rollout import load_run_config
+    cfg = load_task_config("push_door")
+    del cfg["env"]["task"]["door"]["handle_standoff"]
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    assert load_run_config(tmp_path)["env"]["task"]["door"]["handle_standoff"] == 0.035
+    cfg["env"]["task"]["door"]["handle_standoff"] = 0.06  # a run that saved the key keeps its value
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    assert load_run_config(tmp_path)["env"]["task"]["door"]["handle_standoff"] == 0.06
