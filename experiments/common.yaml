@@ -114,7 +114,10 @@ env:
       near_bin_margin: 0.3       # m around the bin where the package may leave table and wheels
   terminations:
     base_height_min: 0.25        # m, base centre
-    collision: true
+    collision: true              # contacts below end an episode (A.1 "robot in collision")
+    collision_parts: [base, hip, thigh, shank]   # parts whose contact with the world (door, wall, floor,
+                                 # table, package) ends it; wheels and hooks never do
+    self_collision: true         # contact between two robot parts (crossed legs, shank on base) ends it
     package_unsupported: true
   rewards:
     standing_fraction_upright_deg: 30.0   # logged metric: base x-axis within this angle of vertical
@@ -132,6 +135,7 @@ env:
       joint_acc: 2.5e-7
       joint_vel: 2.5e-4
       action_rate: 1.0e-2
+      part_contact: 0.0          # not in the paper: per robot part touching the world that does not terminate
       table_contact_force: 0.0
       package_velocity: 0.0
       dense_wheel_handle: 0.0    # A.3.1 dense baseline (door)

@@ -1,7 +1,10 @@
 """Each termination condition, and time-outs."""
 
 import numpy as np
+import pytest
 import torch
+
+from curiosity_rl.envs import constants as C
 
 from tests.conftest import quadruped_env
 
@@ -64,3 +67,48 @@ class TestTerminations:
         _step(env)
         assert env.episode_length_buf.tolist() == [0] + (lengths[1:] + 1).tolist()
         assert np.abs(env.qpos[1:, :2] - kept).max() < 0.01  # base moved on by one step, not redrawn
+
+
+class TestCollisionScope:
+    """terminations.collision_parts / self_collision and the part_contact penalty (issue 11, item 3)."""
+
+    @staticmethod
+    def _crossed_thighs_in_the_air(env):
+        m = env.model
+        env.qpos[:, env.base_qadr + 2] = 5.0
+        env.qpos[:, env.act_qadr] = env.default_joint_pos  # the quadruped stance, without Table 3's deviation
+        env.qpos[:, m.jnt_qposadr[m.joint("LF_HAA").id]] = -0.72
+        env.qpos[:, m.jnt_qposadr[m.joint("RF_HAA").id]] = 0.72
+        env.batch.forward(np.arange(env.num_envs))
+
+    def test_self_contact_sensors_see_leg_on_leg_only(self, door_env):
+        env = door_env
+        self._crossed_thighs_in_the_air(env)
+        state = env._step_state()
+        thighs = [C.COLLISION_BODIES.index(b) for b in ("LF_THIGH", "RF_THIGH")]
+        assert state["self_contacts"][:, thighs].all() and not state["world_contacts"].any()
+        # the default scope ends the episode on self-collision
+        assert env._terminations(state)["collision"].all()
+
+    def test_self_collision_can_be_allowed(self):
+        env = quadruped_env("push_door", 2, seed=0, noise={"enabled": False},
+                            terminations={"self_collision": False})
+        self._crossed_thighs_in_the_air(env)
+        assert not env._terminations(env._step_state())["collision"].any()
+
+    def test_world_contact_of_a_part_outside_the_scope_is_penalised_not_terminating(self):
+        env = quadruped_env("push_door", 2, seed=0, noise={"enabled": False},
+                            terminations={"collision_parts": ["hip", "thigh", "shank"], "base_height_min": 0.0},
+                            rewards={"weights": {"part_contact": 1.0}})
+        env.qpos[0, env.base_qadr: env.base_qadr + 7] = [0.0, 0.0, 0.085, 0.0, 1.0, 0.0, 0.0]  # base on the floor
+        _, _, dones, extras = _step(env)
+        assert dones.tolist() == [0, 0]
+        assert extras["log"]["Metrics/standing_fraction"] == 0.0
+        env.qpos[0, env.base_qadr: env.base_qadr + 7] = [0.0, 0.0, 0.085, 0.0, 1.0, 0.0, 0.0]
+        _step(env)
+        sums = env.rewards.episode_sums["part_contact"]
+        assert sums[0] < 0.0 and sums[1] == 0.0
+
+    def test_unknown_part_is_refused(self):
+        with pytest.raises(ValueError, match="collision_parts.*accepted"):
+            quadruped_env("push_door", 2, seed=0, terminations={"collision_parts": ["base", "knee"]})

@@ -186,7 +186,21 @@ class LocoManipEnv(VecEnv):
         self.cam_local_mat = cam_local_mat.reshape(3, 3)
         sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
         self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
+        self.self_contact_sensor_adr = np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
+        self._setup_collision_scope(self.env_cfg["terminations"])
         self._sensor_adr = sensor_adr
+
+    def _setup_collision_scope(self, tcfg: dict) -> None:
+        """Which robot parts end an episode by touching the world, and whether self-collision does."""
+        parts = list(tcfg["collision_parts"])
+        unknown = sorted(set(parts) - set(C.COLLISION_PARTS))
+        if unknown:
+            raise ValueError(f"terminations.collision_parts: unknown parts {unknown}; "
+                             f"accepted: {sorted(C.COLLISION_PARTS)}")
+        bodies = {b for part in parts for b in C.COLLISION_PARTS[part]}
+        # (13,) masks over COLLISION_BODIES: parts whose world contact terminates, and the others
+        self.terminating_parts = np.array([b in bodies for b in C.COLLISION_BODIES])
+        self.self_collision_terminates = bool(tcfg["self_collision"])
 
     @staticmethod
     def _leg_pose(joints: dict, key: str) -> np.ndarray:
@@ -332,6 +346,11 @@ class LocoManipEnv(VecEnv):
             "prev_action": self.prev_actions,
             "robot_contacts": self.sensordata[:, self.collision_sensor_adr] > 0,
         }
+        # Contacts counted per body: those with the world are all of them minus those with the robot itself.
+        self_contacts = self.sensordata[:, self.self_contact_sensor_adr]
+        state["self_contacts"] = self_contacts > 0
+        state["world_contacts"] = self.sensordata[:, self.collision_sensor_adr] > self_contacts
+        state["non_terminating_contacts"] = state["world_contacts"] & ~self.terminating_parts
         self._prev_joint_vel = joint_vel
         cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
         state["cam_pos"], state["cam_mat"] = cam_pos, cam_mat
@@ -342,7 +361,10 @@ class LocoManipEnv(VecEnv):
         tcfg = self.env_cfg["terminations"]
         terms = {"base_low": state["base_height"] < float(tcfg["base_height_min"])}
         if tcfg["collision"]:
-            terms["collision"] = state["robot_contacts"].any(axis=1)
+            collided = (state["world_contacts"] & self.terminating_parts).any(axis=1)
+            if self.self_collision_terminates:
+                collided |= state["self_contacts"].any(axis=1)
+            terms["collision"] = collided
         terms.update(self._task_terminations(state))
         return terms
 

@@ -54,6 +54,18 @@ def contact_sensor(body: str) -> str:
     return f"contact_{body}"
 
 
+def self_contact_sensor(body: str) -> str:
+    """Name of the contact sensor that counts contacts of one robot body with the robot's own bodies."""
+    return f"self_contact_{body}"
+
+
+# The robot parts that `terminations.collision_parts` may name, and their bodies.
+COLLISION_PARTS = {
+    "base": (BASE_BODY,),
+    **{part.lower(): tuple(f"{leg}_{part}" for leg in LEGS) for part in ("HIP", "THIGH", "SHANK")},
+}
+
+
 # Hooks for the pull door: an L-shaped bar on the outer face of each front wheel (fromto in the wheel frame,
 # y mirrored for the right wheel). Radius, mass and segments in metres / kg.
 HOOK_RADIUS = 0.012

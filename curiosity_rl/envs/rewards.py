@@ -65,6 +65,11 @@ def action_rate(s: State, p: Params) -> np.ndarray:
     return -_sq(s["action"] - s["prev_action"])
 
 
+def part_contact(s: State, p: Params) -> np.ndarray:
+    # Robot parts touching the world without ending the episode (terminations.collision_parts leaves them out).
+    return -s["non_terminating_contacts"].sum(axis=1).astype(float)
+
+
 def table_contact_force(s: State, p: Params) -> np.ndarray:
     return -_sq(s["table_force"])
 
@@ -119,6 +124,7 @@ REWARD_TERMS: dict[str, RewardTerm] = {
     "joint_acc": RewardTerm(joint_acc, "shaping", _ALL),
     "joint_vel": RewardTerm(joint_vel, "shaping", _ALL),
     "action_rate": RewardTerm(action_rate, "shaping", _ALL),
+    "part_contact": RewardTerm(part_contact, "shaping", _ALL),
     "table_contact_force": RewardTerm(table_contact_force, "shaping", _PACKAGE),
     "package_velocity": RewardTerm(package_velocity, "shaping", _PACKAGE),
     "dense_wheel_handle": RewardTerm(dense_wheel_handle, "dense", _DOOR),

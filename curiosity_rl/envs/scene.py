@@ -28,6 +28,15 @@ def _add_hooks(spec: mujoco.MjSpec) -> None:
             )
 
 
+def _add_self_contact_sensors(spec: mujoco.MjSpec) -> None:
+    """Per terminating body, a sensor counting its contacts with the robot's own bodies (the subtree of the
+    base): with the MJCF's any-partner sensors this separates self-collision from contact with the world."""
+    for body in C.COLLISION_BODIES:
+        spec.add_sensor(name=C.self_contact_sensor(body), type=mujoco.mjtSensor.mjSENS_CONTACT,
+                        objtype=mujoco.mjtObj.mjOBJ_BODY, objname=body,
+                        reftype=mujoco.mjtObj.mjOBJ_XBODY, refname=C.BASE_BODY, intprm=[1, 0, 1])
+
+
 def _exclude_unreachable_pairs(spec: mujoco.MjSpec) -> None:
     """Exclude the robot body pairs that no joint configuration brings into contact, so that MuJoCo's
     collision phases never test them (benchmarks/contact_pairs.py found them)."""
@@ -68,6 +77,7 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", ha
     spec = mujoco.MjSpec.from_file(str(C.SCENE_XML[scene]))
     if hooks:
         _add_hooks(spec)
+    _add_self_contact_sensors(spec)
     if sim and sim["contact_excludes"]:
         _exclude_unreachable_pairs(spec)
     if scene == "door":
