@@ -108,12 +108,16 @@ env:
       hooks: false
       success_range: [1.5, 2.1]  # rad, eq. (2)
       unlock_threshold: 0.45     # rad of handle press that unlatches the door
+      handle_standoff: 0.06      # m, door face to the lever's axis (0.035 until issue 11: no room for a hook)
     package:
       bin_height: 1.0            # m above the bin floor that still counts as "above the bin" (eq. 3)
       near_bin_margin: 0.3       # m around the bin where the package may leave table and wheels
   terminations:
     base_height_min: 0.25        # m, base centre
-    collision: true
+    collision: true              # contacts below end an episode (A.1 "robot in collision")
+    collision_parts: [base, hip, thigh, shank]   # parts whose contact with the world (door, wall, floor,
+                                 # table, package) ends it; wheels and hooks never do
+    self_collision: true         # contact between two robot parts (crossed legs, shank on base) ends it
     package_unsupported: true
   rewards:
     standing_fraction_upright_deg: 30.0   # logged metric: base x-axis within this angle of vertical
@@ -131,6 +135,7 @@ env:
       joint_acc: 2.5e-7
       joint_vel: 2.5e-4
       action_rate: 1.0e-2
+      part_contact: 0.0          # not in the paper: per robot part touching the world that does not terminate
       table_contact_force: 0.0
       package_velocity: 0.0
       dense_wheel_handle: 0.0    # A.3.1 dense baseline (door)
