@@ -138,7 +138,7 @@ class PullProbe:
         self.frames: list[np.ndarray] = []
         self.renderer = mujoco.Renderer(m, 368, 480) if render else None
         self.cameras = []
-        for azimuth, elevation, distance, lookat in ((150, -20, 2.8, (0.9, -0.1, 0.8)), (90, -10, 0.6, (1.36, 0.25, 1.0))):
+        for azimuth, elevation, distance, lookat in ((52, -27, 2.8, (0.9, -0.1, 0.8)), (90, -10, 0.6, (1.36, 0.25, 1.0))):
             cam = mujoco.MjvCamera()
             cam.azimuth, cam.elevation, cam.distance, cam.lookat[:] = azimuth, elevation, distance, lookat
             self.cameras.append(cam)
