@@ -2,6 +2,7 @@
 (benchmarks/pull_door_probe.py, issue 11): a scripted right-leg motion with the base carried by a weld."""
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import mujoco
@@ -17,6 +18,7 @@ PROBE = Path(__file__).resolve().parents[1] / "benchmarks" / "pull_door_probe.py
 def _probe_module():
     spec = importlib.util.spec_from_file_location("pull_door_probe", PROBE)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses resolve their annotations through sys.modules
     spec.loader.exec_module(module)
     return module
 
