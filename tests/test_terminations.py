@@ -82,13 +82,17 @@ class TestCollisionScope:
         env.batch.forward(np.arange(env.num_envs))
 
     def test_self_contact_sensors_see_leg_on_leg_only(self, door_env):
-        env = door_env
+        env = quadruped_env("push_door", 2, seed=0, noise={"enabled": False},
+                            terminations={"collision_parts": ["base", "thigh"]})
         self._crossed_thighs_in_the_air(env)
         state = env._step_state()
         thighs = [C.COLLISION_BODIES.index(b) for b in ("LF_THIGH", "RF_THIGH")]
         assert state["self_contacts"][:, thighs].all() and not state["world_contacts"].any()
-        # the default scope ends the episode on self-collision
-        assert env._terminations(state)["collision"].all()
+        assert env._terminations(state)["collision"].all()  # self-collision still terminates
+        # the default scope (no self-contact sensors in its model) ends the episode on any contact
+        assert door_env.self_contact_sensor_adr is None
+        self._crossed_thighs_in_the_air(door_env)
+        assert door_env._terminations(door_env._step_state())["collision"].all()
 
     def test_self_collision_can_be_allowed(self):
         env = quadruped_env("push_door", 2, seed=0, noise={"enabled": False},

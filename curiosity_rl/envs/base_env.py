@@ -68,7 +68,8 @@ class LocoManipEnv(VecEnv):
         self.decimation = int(sim["decimation"])
         if self.decimation < 1:
             raise ValueError(f"sim.decimation must be >= 1, got {self.decimation}")
-        self.model = build_model(self.task_kind, sim=sim, **self._task_model_kwargs())
+        self.model = build_model(self.task_kind, sim=sim, self_contact_sensors=self._scope_is_narrowed(ecfg),
+                                 **self._task_model_kwargs())
         self.step_dt = self.model.opt.timestep * self.decimation
         self.max_episode_length = int(round(ecfg["episode_length_s"] / self.step_dt))
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
@@ -186,9 +187,18 @@ class LocoManipEnv(VecEnv):
         self.cam_local_mat = cam_local_mat.reshape(3, 3)
         sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
         self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
-        self.self_contact_sensor_adr = np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
         self._setup_collision_scope(self.env_cfg["terminations"])
+        self.self_contact_sensor_adr = (np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
+                                        if self._scope_is_narrowed(self.env_cfg) else None)
         self._sensor_adr = sensor_adr
+
+    @staticmethod
+    def _scope_is_narrowed(ecfg: dict) -> bool:
+        """Whether terminations or rewards need world and self contacts apart: only then does the model carry
+        the self-contact sensors (13 sensors cost ~3% of env.step)."""
+        tcfg = ecfg["terminations"]
+        return (set(tcfg["collision_parts"]) != set(C.COLLISION_PARTS) or not tcfg["self_collision"]
+                or float(ecfg["rewards"]["weights"]["part_contact"]) != 0.0)
 
     def _setup_collision_scope(self, tcfg: dict) -> None:
         """Which robot parts end an episode by touching the world, and whether self-collision does."""
@@ -346,11 +356,12 @@ class LocoManipEnv(VecEnv):
             "prev_action": self.prev_actions,
             "robot_contacts": self.sensordata[:, self.collision_sensor_adr] > 0,
         }
-        # Contacts counted per body: those with the world are all of them minus those with the robot itself.
-        self_contacts = self.sensordata[:, self.self_contact_sensor_adr]
-        state["self_contacts"] = self_contacts > 0
-        state["world_contacts"] = self.sensordata[:, self.collision_sensor_adr] > self_contacts
-        state["non_terminating_contacts"] = state["world_contacts"] & ~self.terminating_parts
+        if self.self_contact_sensor_adr is not None:
+            # Contacts counted per body: those with the world are all of them minus those with the robot.
+            self_contacts = self.sensordata[:, self.self_contact_sensor_adr]
+            state["self_contacts"] = self_contacts > 0
+            state["world_contacts"] = self.sensordata[:, self.collision_sensor_adr] > self_contacts
+            state["non_terminating_contacts"] = state["world_contacts"] & ~self.terminating_parts
         self._prev_joint_vel = joint_vel
         cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
         state["cam_pos"], state["cam_mat"] = cam_pos, cam_mat
@@ -360,7 +371,9 @@ class LocoManipEnv(VecEnv):
     def _terminations(self, state: dict) -> dict:
         tcfg = self.env_cfg["terminations"]
         terms = {"base_low": state["base_height"] < float(tcfg["base_height_min"])}
-        if tcfg["collision"]:
+        if tcfg["collision"] and self.self_contact_sensor_adr is None:  # the paper's scope: any contact
+            terms["collision"] = state["robot_contacts"].any(axis=1)
+        elif tcfg["collision"]:
             collided = (state["world_contacts"] & self.terminating_parts).any(axis=1)
             if self.self_collision_terminates:
                 collided |= state["self_contacts"].any(axis=1)

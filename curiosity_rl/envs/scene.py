@@ -56,7 +56,7 @@ def _set_handle_standoff(spec: mujoco.MjSpec, standoff: float) -> None:
 
 
 def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", handle_standoff: float | None = None,
-                sim: dict | None = None, edit=None) -> mujoco.MjModel:
+                sim: dict | None = None, self_contact_sensors: bool = False, edit=None) -> mujoco.MjModel:
     """Compile the model of one task.
 
     Args:
@@ -64,6 +64,8 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", ha
         hooks: add the hooks to the front wheels (pull door).
         door_opens: "push" (away from the robot) or "pull" (towards it); door scene only.
         handle_standoff: distance of the lever's axis from the door face, m; None keeps door.xml's.
+        self_contact_sensors: add a sensor per terminating body counting its contacts with the robot itself
+            (needed only when the collision scope is narrowed).
         sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, tolerance,
             ccd_iterations, cone, impratio, contact_excludes.
         edit: a function of the MjSpec run before compiling, for probes that add to the scene (a weld).
@@ -77,7 +79,8 @@ def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", ha
     spec = mujoco.MjSpec.from_file(str(C.SCENE_XML[scene]))
     if hooks:
         _add_hooks(spec)
-    _add_self_contact_sensors(spec)
+    if self_contact_sensors:
+        _add_self_contact_sensors(spec)
     if sim and sim["contact_excludes"]:
         _exclude_unreachable_pairs(spec)
     if scene == "door":
