@@ -188,8 +188,9 @@ class LocoManipEnv(VecEnv):
         sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
         self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
         self._setup_collision_scope(self.env_cfg["terminations"])
+        # The model carries the self-contact sensors exactly when the scope needs them (build_model above).
         self.self_contact_sensor_adr = (np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
-                                        if self._scope_is_narrowed(self.env_cfg) else None)
+                                        if C.self_contact_sensor(C.BASE_BODY) in sensor_adr else None)
         self._sensor_adr = sensor_adr
 
     @staticmethod
