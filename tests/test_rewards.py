@@ -92,6 +92,18 @@ class TestEnvRewards:
         # Only the first two envs are in the window; one step is worth dt = 0.02.
         assert env.rewards.episode_sums["door_opened"] == pytest.approx([0.02, 0.02, 0.0, 0.0], abs=1e-9)
 
+    def test_hinge_progress_logged_every_step(self, door_env):
+        env = door_env
+        env.qpos[:, env.door_qadr[1]] = 0.6
+        env._task_after_physics()
+        env.qpos[:, env.door_qadr[0]] = [1.0, 0.3, 0.0, 0.0]
+        env.qvel[:, env.door_dadr] = 0.0
+        _, _, _, extras = env.step(torch.zeros(4, 16))
+        hinge = env.qpos[:, env.door_qadr[0]]
+        assert extras["log"]["Metrics/door_ajar"] == pytest.approx(0.25)  # only env 0 past 0.5 rad
+        assert extras["log"]["Metrics/door_hinge_rad"] == pytest.approx(float(hinge.mean()))
+        assert 0.3 < extras["log"]["Metrics/door_hinge_rad"] < 0.4
+
     def test_total_reward_equals_sum_of_weighted_terms(self, door_env):
         env = door_env
         before = {k: v.copy() for k, v in env.rewards.episode_sums.items()}

@@ -119,5 +119,9 @@ class DoorEnv(LocoManipEnv):
                 "door_unlocked": float(self.unlocked[env_id])}
 
     def _task_step_log(self, state: dict) -> dict:
+        hinge = state["q_hinge"]
+        # How far doors are opened, short of success: a pull that stalls shows here first (issue 11).
         return {"Metrics/door_unlocked": float(self.unlocked.mean()),
-                "Metrics/marker_visible": float(self.visible["handle"].mean())}
+                "Metrics/marker_visible": float(self.visible["handle"].mean()),
+                "Metrics/door_hinge_rad": float(hinge.mean()),
+                "Metrics/door_ajar": float((hinge > 0.5).mean())}
