@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import mujoco
+import numpy as np
 import pytest
 
 from curiosity_rl.config import load_task_config
@@ -77,3 +78,26 @@ def test_runs_saved_before_the_standoff_key_keep_the_old_lever(tmp_path):
     cfg["env"]["task"]["door"]["handle_standoff"] = 0.06  # a run that saved the key keeps its value
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(cfg))
     assert load_run_config(tmp_path)["env"]["task"]["door"]["handle_standoff"] == 0.06
+
+
+class TestStallGeometry:
+    """benchmarks/pull_door_stall.py's angle around the hinge agrees with the simulated pull door."""
+
+    def test_a_point_on_the_panel_reads_the_door_angle(self):
+        spec = importlib.util.spec_from_file_location("pull_door_stall", PROBE.with_name("pull_door_stall.py"))
+        stall = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(stall)
+        cfg = load_task_config("pull_door")["env"]
+        m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], handle_standoff=0.06)
+        d = mujoco.MjData(m)
+        hinge_q = m.jnt_qposadr[m.joint(C.DOOR_HINGE).id]
+        marker = m.site(C.HANDLE_MARKER_SITE).id
+        for angle in (0.0, 0.4, 1.2):
+            d.qpos[hinge_q] = angle
+            mujoco.mj_forward(m, d)
+            hinge_xy = d.xpos[m.body(C.DOOR_BODY).id, :2]
+            # The marker (the lever's pivot) stands 0.07 m off the panel's centre line on the robot's side, 0.8 m
+            # from the hinge: the panel reaches that point atan(0.07 / 0.8) later than the door angle.
+            r, a = stall.around_hinge(d.site_xpos[marker, :2][None], hinge_xy)
+            assert r[0] == pytest.approx(np.hypot(0.8, 0.07), abs=1e-3)
+            assert a[0] - angle == pytest.approx(np.arctan2(0.07, 0.8), abs=1e-3)
