@@ -5,7 +5,7 @@ env:
   sim:
     timestep: 0.01
     decimation: 2
-    nthread: 1
+    nthread: 2
     solver: newton
     iterations: 20
     ls_iterations: 10
@@ -238,5 +238,5 @@ train:
 run:
   max_iterations: 1200
   device: cpu
-  torch_threads: 1
+  torch_threads: 2
   init_at_random_ep_len: true
