@@ -17,6 +17,9 @@ from curiosity_rl.envs.observations import in_camera_frame
 from curiosity_rl.envs.randomization import uniform_mean_range
 
 
+AJAR_RAD = 0.5  # hinge angle past which `Metrics/door_ajar` counts a door as opened, short of success
+
+
 class DoorEnv(LocoManipEnv):
     """Open a door: +1 per second while 1.5 < q_hinge < 2.1 (eq. 2)."""
 
@@ -124,4 +127,4 @@ class DoorEnv(LocoManipEnv):
         return {"Metrics/door_unlocked": float(self.unlocked.mean()),
                 "Metrics/marker_visible": float(self.visible["handle"].mean()),
                 "Metrics/door_hinge_rad": float(hinge.mean()),
-                "Metrics/door_ajar": float((hinge > 0.5).mean())}
+                "Metrics/door_ajar": float((hinge > AJAR_RAD).mean())}
