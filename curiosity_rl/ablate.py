@@ -26,6 +26,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from curiosity_rl import run_dir as R
 from curiosity_rl.csv_logging import read_metrics
 
 FINAL_WINDOW = 10  # iterations averaged into a run's final success rate (the status table, the report)
@@ -89,7 +90,7 @@ class GridRun:
 
     def progress(self) -> tuple[int, float]:
         """(iterations logged, wall seconds of the last one) from its metrics.csv; (0, 0) before any."""
-        path = self.run_dir / "metrics.csv"
+        path = self.run_dir / R.METRICS_FILE
         if not path.exists():
             return 0, 0.0
         rows = read_metrics(path)
@@ -99,10 +100,10 @@ class GridRun:
 
     def is_complete(self) -> bool:
         """All its iterations are logged and the final policy exported."""
-        return self.progress()[0] >= self.max_iterations and (self.run_dir / "policy.onnx").exists()
+        return self.progress()[0] >= self.max_iterations and (self.run_dir / R.POLICY_FILE).exists()
 
     def command(self) -> list[str]:
-        resume = ["--resume"] if (self.run_dir / "config.yaml").exists() else []
+        resume = ["--resume"] if (self.run_dir / R.CONFIG_FILE).exists() else []
         return [sys.executable, "-m", "curiosity_rl.train", *self.train_args, *resume]
 
 
@@ -136,7 +137,7 @@ def build_grid(args: argparse.Namespace) -> list[GridRun]:
                     train_args += ["--set", item]
                 train_args += ["--set", f"run.torch_threads={args.threads}", "--set", f"env.sim.nthread={args.threads}"]
                 cfg = T.resolve_config(T.build_parser().parse_args(train_args))  # raises on a bad --set
-                run_dir = Path(args.out) / args.task / T.run_name(reward, cfg)
+                run_dir = Path(args.out) / args.task / R.run_name(reward, cfg)
                 resolved_cw = float(cfg["rnd"]["weight"]) if reward == "curiosity" else None  # the default when no --cw
                 run = GridRun(args.task, reward, resolved_cw, seed, train_args, run_dir,
                               int(cfg["run"]["max_iterations"]), threads=args.threads)
@@ -246,7 +247,7 @@ def log_tail(path: Path, lines: int = 15) -> str:
 
 def final_success(run_dir: Path, window: int = FINAL_WINDOW) -> float:
     """Mean success rate over the last `window` logged iterations (nan without any)."""
-    path = run_dir / "metrics.csv"
+    path = run_dir / R.METRICS_FILE
     if not path.exists():
         return float("nan")
     values = [float(r["Metrics/success_rate"]) for r in read_metrics(path) if r.get("Metrics/success_rate")]
@@ -383,9 +384,7 @@ def main(argv: list[str] | None = None) -> int:
     out_dir = Path(args.out)
     print(f"[ablate] {len(grid)} runs of {args.task} under {out_dir} on {args.backend} "
           f"({args.workers} at once, {args.threads} threads each)", file=sys.stderr)
-    from curiosity_rl.train import _raise_interrupt
-
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    previous = signal.signal(signal.SIGTERM, R.raise_keyboard_interrupt)
     try:
         schedule(grid, backend, args.workers, retries=args.retries)
     except KeyboardInterrupt:

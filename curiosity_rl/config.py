@@ -46,8 +46,59 @@ def strict_merge(base: dict, overlay: dict, source: str, prefix: str = "") -> di
                 raise ConfigError(f"{source}: '{dotted}' is a section, got {value!r}")
             merged[key] = strict_merge(merged[key], value, source, dotted + ".")
         else:
-            merged[key] = copy.deepcopy(value)
+            merged[key] = checked_value(merged[key], value, source, dotted)
     return merged
+
+
+def _kind(value: Any) -> str:
+    """The type class a config value belongs to: numbers of either type are one class in lists."""
+    if isinstance(value, bool):
+        return "a boolean (true/false)"
+    if isinstance(value, int):
+        return "an integer"
+    if isinstance(value, float):
+        return "a number"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, list):
+        return "a list"
+    if isinstance(value, dict):
+        return "a section"
+    return type(value).__name__
+
+
+def checked_value(old: Any, new: Any, source: str, key: str) -> Any:
+    """`new` in place of `old`, if it has old's type: a float key takes an integer (and a YAML 1.1 string such
+    as '1e-3', which PyYAML does not read as a number); a key whose default is null takes anything.
+
+    Raises:
+        ConfigError: naming the key, the value, and the type expected.
+    """
+    if old is None:
+        return copy.deepcopy(new)
+    expected, got = _kind(old), _kind(new)
+    if isinstance(old, float) and not isinstance(new, bool):
+        if isinstance(new, (int, float)):
+            return float(new)
+        if isinstance(new, str):
+            try:
+                return float(new)
+            except ValueError:
+                pass
+    elif isinstance(old, list) and isinstance(new, list):
+        if old and all(_kind(v) == _kind(old[0]) or _number(v) and _number(old[0]) for v in old):
+            for i, item in enumerate(new):
+                if not (_kind(item) == _kind(old[0]) or _number(item) and _number(old[0])):
+                    raise ConfigError(f"{source}: '{key}[{i}]' expects {_kind(old[0])} like the default {old!r}, "
+                                      f"got {item!r} ({_kind(item)})")
+        return copy.deepcopy(new)
+    elif expected == got:
+        return copy.deepcopy(new)
+    raise ConfigError(f"{source}: '{key}' expects {expected} (default {old!r}), got {new!r} ({got})")
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def load_file(path: str | Path) -> dict:

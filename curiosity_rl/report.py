@@ -26,6 +26,7 @@ import numpy as np
 import yaml
 
 from curiosity_rl.csv_logging import read_metrics
+from curiosity_rl.run_dir import CONFIG_FILE, METRICS_FILE
 from curiosity_rl.envs.rewards import REWARD_TERMS
 
 SUCCESS = "Metrics/success_rate"
@@ -84,14 +85,14 @@ def _column(rows: list[dict], key: str) -> np.ndarray:
 
 def load_run(run_dir: Path) -> Run | None:
     """A run directory's curves, or None when it has no metrics yet."""
-    metrics = run_dir / "metrics.csv"
+    metrics = run_dir / METRICS_FILE
     rows = read_metrics(metrics) if metrics.exists() else []
     if not rows:
         return None
     match = re.fullmatch(r"(.+)_seed(-?\d+)", run_dir.name)
     if match is None:
         raise ValueError(f"{run_dir}: run directory names end in _seed<N> (made by curiosity_rl.train)")
-    cfg_path = run_dir / "config.yaml"
+    cfg_path = run_dir / CONFIG_FILE
     task = run_dir.parent.name
     if cfg_path.exists():
         from curiosity_rl.rollout import task_of
@@ -110,7 +111,7 @@ def load_run(run_dir: Path) -> Run | None:
 def find_runs(root: Path) -> list[Run]:
     if not root.is_dir():
         raise FileNotFoundError(f"{root} is not a directory of runs")
-    runs = [run for path in sorted(root.rglob("metrics.csv")) if (run := load_run(path.parent)) is not None]
+    runs = [run for path in sorted(root.rglob(METRICS_FILE)) if (run := load_run(path.parent)) is not None]
     if not runs:
         raise FileNotFoundError(f"no runs (metrics.csv) under {root}")
     return runs

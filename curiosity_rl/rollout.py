@@ -19,10 +19,9 @@ import yaml
 from tensordict import TensorDict
 
 from curiosity_rl.config import apply_overrides, fill_legacy_values, load_task_config, strict_merge
+from curiosity_rl.run_dir import CONFIG_FILE, checkpoints, latest_checkpoint, runner_cfg
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.base_env import LocoManipEnv
-
-CONFIG_FILE = "config.yaml"
 
 
 class RunError(ValueError):
@@ -56,8 +55,6 @@ def load_run_config(run_dir: str | Path) -> dict:
 
 def find_checkpoint(run_dir: str | Path, checkpoint: str | None = None) -> Path:
     """`checkpoint` (a file name in the run or a path), or the run's latest `model_<it>.pt`."""
-    from curiosity_rl.train import latest_checkpoint
-
     run_dir = Path(run_dir)
     if checkpoint is None:
         path = latest_checkpoint(run_dir)
@@ -68,7 +65,7 @@ def find_checkpoint(run_dir: str | Path, checkpoint: str | None = None) -> Path:
     path = Path(checkpoint)
     path = path if path.is_file() else run_dir / checkpoint
     if not path.is_file():
-        found = sorted(p.name for p in run_dir.glob("model_*.pt"))
+        found = [p.name for _, p in checkpoints(run_dir)]
         raise RunError(f"checkpoint {checkpoint!r} not found in {run_dir}; its checkpoints: {found or 'none'}")
     return path
 
@@ -106,9 +103,8 @@ def load_policy(env: LocoManipEnv, cfg: dict, checkpoint: Path) -> Policy:
     """The checkpoint's deterministic policy (the actor's mean action) on the CPU."""
     from rsl_rl.runners import OnPolicyRunner
 
-    from curiosity_rl.train import train_cfg_for_rsl_rl
 
-    train_cfg = train_cfg_for_rsl_rl(cfg)
+    train_cfg = runner_cfg(cfg)
     train_cfg.pop("logger")
     with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints the networks
         runner = OnPolicyRunner(env, train_cfg, log_dir=None, device="cpu")

@@ -66,3 +66,35 @@ class TestOverrides:
             make("push_door", 2, overrides=["env.sim.solver=fast"])
         with pytest.raises(ValueError, match="door_opens must be 'push' or 'pull'"):
             make("push_door", 2, overrides=["env.task.door.opens=slide"])
+
+
+class TestTypes:
+    """A value of the wrong type names the key, the value and the type expected; numbers widen to float."""
+
+    @pytest.mark.parametrize("override, message", [
+        ("env.sim.decimation=abc", "'env.sim.decimation' expects an integer (default 2), got 'abc' (a string)"),
+        ("env.num_envs=2.5", "'env.num_envs' expects an integer"),
+        ("rnd.enabled=1", "'rnd.enabled' expects a boolean"),
+        ("env.terminations.collision_parts=base", "'env.terminations.collision_parts' expects a list"),
+        ("env.terminations.collision_parts=[base,1]", "'env.terminations.collision_parts[1]' expects a string"),
+        ("rnd.weight=lots", "'rnd.weight' expects a number (default 100.0), got 'lots'"),
+    ])
+    def test_wrong_type(self, override, message):
+        with pytest.raises(ConfigError) as err:
+            load_task_config("push_door", overrides=[override])
+        assert message in str(err.value)
+
+    def test_numbers_widen_to_float(self):
+        cfg = load_task_config("push_door", overrides=["rnd.weight=200", "train.algorithm.learning_rate=1e-3"])
+        assert cfg["rnd"]["weight"] == 200.0 and isinstance(cfg["rnd"]["weight"], float)
+        assert cfg["train"]["algorithm"]["learning_rate"] == 1e-3  # YAML 1.1 reads '1e-3' as a string
+
+    def test_null_default_takes_a_section(self):
+        cfg = load_task_config("push_door", overrides=["rnd.weight_schedule={mode: linear, final_value: 0}"])
+        assert cfg["rnd"]["weight_schedule"] == {"mode": "linear", "final_value": 0}
+
+    def test_file_overlay_is_checked_too(self, tmp_path):
+        bad = tmp_path / "bad.yaml"
+        bad.write_text("env:\n  episode_length_s: long\n")
+        with pytest.raises(ConfigError, match=f"{bad}: 'env.episode_length_s' expects a number"):
+            load_task_config("push_door", overlays=[bad])

@@ -7,6 +7,7 @@ import yaml
 
 from curiosity_rl import train as T
 from curiosity_rl.config import ConfigError
+from curiosity_rl.run_dir import runner_cfg
 
 TINY = ["--num-envs", "4", "--set", "train.num_steps_per_env=4", "--set", "train.save_interval=1",
         "--set", "train.actor.hidden_dims=[8]", "--set", "train.critic.hidden_dims=[8]",
@@ -114,6 +115,20 @@ class TestConfig:
         assert _run(tmp_path, "--task", "push_door", "--set", "train.algoritm.gamma=0.9") == 2
         assert "unknown key 'train.algoritm'" in capsys.readouterr().err
 
+    def test_wrong_type_names_key_value_and_type_and_writes_nothing(self, tmp_path, capsys):
+        assert _run(tmp_path, "--task", "push_door", "--set", "env.sim.decimation=abc") == 2
+        err = capsys.readouterr().err
+        assert "'env.sim.decimation' expects an integer (default 2), got 'abc' (a string)" in err
+        assert not (tmp_path / "push_door").exists()
+        assert _run(tmp_path, "--task", "push_door", "--max-iterations", "1", "--set", "env.sim.decimation=2") == 0
+
+    def test_value_the_env_refuses_writes_nothing(self, tmp_path, capsys):
+        """A well-typed value that the env rejects fails before the run directory exists, so the corrected
+        command starts the run instead of asking for --resume."""
+        assert _run(tmp_path, "--task", "push_door", "--set", "env.sim.solver=Jacobi") == 2
+        assert "sim.solver must be one of" in capsys.readouterr().err
+        assert not (tmp_path / "push_door").exists()
+
     def test_unknown_task(self, tmp_path):
         with pytest.raises(SystemExit):
             T.main(["--task", "open_window"])
@@ -125,7 +140,7 @@ class TestConfig:
 
     def test_rnd_state_is_the_curiosity_state(self):
         args = T.build_parser().parse_args(["--task", "push_door"])
-        train_cfg = T.train_cfg_for_rsl_rl(T.resolve_config(args))
+        train_cfg = runner_cfg(T.resolve_config(args))
         assert train_cfg["obs_groups"]["rnd_state"] == ["rnd_state"]
         assert train_cfg["algorithm"]["rnd_cfg"]["predictor_hidden_dims"] == [5, 5]
         assert train_cfg["algorithm"]["rnd_cfg"]["target_hidden_dims"] == [5]
@@ -133,11 +148,11 @@ class TestConfig:
 
     def test_full_obs_rnd(self):
         args = T.build_parser().parse_args(["--task", "push_door", "--overlay", "experiments/ablations/full_obs_rnd.yaml"])
-        assert T.train_cfg_for_rsl_rl(T.resolve_config(args))["obs_groups"]["rnd_state"] == ["policy"]
+        assert runner_cfg(T.resolve_config(args))["obs_groups"]["rnd_state"] == ["policy"]
 
     def test_sparse_has_no_rnd(self):
         args = T.build_parser().parse_args(["--task", "package", "--reward", "sparse"])
-        train_cfg = T.train_cfg_for_rsl_rl(T.resolve_config(args))
+        train_cfg = runner_cfg(T.resolve_config(args))
         assert "rnd_cfg" not in train_cfg["algorithm"] and "rnd_state" not in train_cfg["obs_groups"]
 
     def test_dense_weights_per_task_kind(self):

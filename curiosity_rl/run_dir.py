@@ -1,0 +1,159 @@
+"""What a run directory is: its path and name, its files, its checkpoints, and the rules for starting or
+resuming one. Every command (train, play, evaluate, diagnose, ablate, report) goes through here, so that
+none imports another's helpers.
+
+    <root>/<task>/<reward>[_cw<w>]_seed<s>/
+        config.yaml        the fully resolved config (written once it is type-checked and the env builds)
+        metrics.csv        one row per learning iteration (csv_logging)
+        model_<it>.pt      rsl_rl checkpoints
+        policy.onnx        the final policy, exported when the run reaches its iteration budget
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+from pathlib import Path
+
+import yaml
+
+from curiosity_rl.config import ConfigError, fill_legacy_values
+from curiosity_rl.csv_logging import METRICS_FILE
+
+CONFIG_FILE = "config.yaml"
+POLICY_FILE = "policy.onnx"
+CHECKPOINT_PATTERN = re.compile(r"model_(\d+)\.pt")
+
+__all__ = ["CONFIG_FILE", "METRICS_FILE", "POLICY_FILE", "EXECUTION_KEYS", "run_name", "run_path",
+           "checkpoint_path", "checkpoints", "latest_checkpoint", "check_run_dir", "write_config",
+           "runner_cfg", "raise_keyboard_interrupt"]
+
+
+def run_name(reward: str, cfg: dict) -> str:
+    """Deterministic run name: <reward>[_cw<w>]_seed<s>."""
+    cw = f"_cw{cfg['rnd']['weight']:g}" if reward == "curiosity" else ""
+    return f"{reward}{cw}_seed{cfg['env']['seed']}"
+
+
+def run_path(root: str | Path, task: str, reward: str, cfg: dict) -> Path:
+    """<root>/<task>/<run name>."""
+    return Path(root) / task / run_name(reward, cfg)
+
+
+def checkpoint_path(run_dir: str | Path, iteration: int) -> Path:
+    return Path(run_dir) / f"model_{int(iteration)}.pt"
+
+
+def checkpoints(run_dir: str | Path) -> list[tuple[int, Path]]:
+    """(iteration, path) of every checkpoint in a run directory, oldest first."""
+    found = [(int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt")
+             if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
+    return sorted(found)
+
+
+def latest_checkpoint(run_dir: str | Path) -> Path | None:
+    """The checkpoint with the highest iteration number, or None."""
+    found = checkpoints(run_dir)
+    return found[-1][1] if found else None
+
+
+# Settings that say how long and on what a run executes, not what it learns: a resumed run may change them
+# (a longer budget, another thread count under the ablation launcher, another device).
+EXECUTION_KEYS = (("run", "max_iterations"), ("run", "torch_threads"), ("run", "device"), ("env", "sim", "nthread"))
+
+
+def _without_execution_keys(cfg: dict) -> dict:
+    cfg = copy.deepcopy(cfg)
+    for *parents, key in EXECUTION_KEYS:
+        section = cfg
+        for parent in parents:
+            section = section.get(parent, {})
+        section.pop(key, None)
+    return cfg
+
+
+def _config_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
+    diffs = []
+    for key in sorted(set(a) | set(b)):
+        dotted = f"{prefix}{key}"
+        if isinstance(a.get(key), dict) and isinstance(b.get(key), dict):
+            diffs += _config_differences(a[key], b[key], dotted + ".")
+        elif a.get(key) != b.get(key):
+            diffs.append(f"{dotted}: {a.get(key)!r} (run) vs {b.get(key)!r} (command line)")
+    return diffs
+
+
+def _fill_missing_keys(saved: dict, cfg: dict, prefix: str = "") -> list[str]:
+    """Add to a run's saved config the keys that were introduced after it started (each new key's default
+    keeps the earlier behaviour); returns their dotted names."""
+    added = []
+    for key, value in cfg.items():
+        if key not in saved:
+            saved[key] = copy.deepcopy(value)
+            added.append(f"{prefix}{key}")
+        elif isinstance(value, dict) and isinstance(saved[key], dict):
+            added += _fill_missing_keys(saved[key], value, f"{prefix}{key}.")
+    return added
+
+
+def check_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
+    """Check, without writing anything, that `cfg` may start (or, with `resume`, continue) the run in
+    `run_dir`; returns the checkpoint to resume from, if any.
+
+    Raises:
+        FileExistsError: a new run over an existing one (results are never overwritten).
+        FileNotFoundError: --resume of a directory that holds no run.
+        ConfigError: --resume with a config that differs from the run's in more than EXECUTION_KEYS.
+    """
+    saved_path = run_dir / CONFIG_FILE
+    checkpoint = latest_checkpoint(run_dir) if run_dir.exists() else None
+    if not resume:
+        if saved_path.exists() or checkpoint is not None:
+            raise FileExistsError(f"{run_dir} already holds a run; pass --resume to continue it, or choose "
+                                  f"another --run-dir or --seed (results are never overwritten)")
+        return None
+    if not saved_path.exists():
+        raise FileNotFoundError(f"--resume: no run to resume in {run_dir} (no {CONFIG_FILE})")
+    saved = yaml.safe_load(saved_path.read_text())
+    legacy = fill_legacy_values(saved)
+    added = _fill_missing_keys(saved, cfg)
+    if added:
+        print(f"note: {run_dir} predates the config keys {added}; it continues with today's values")
+    diffs = _config_differences(_without_execution_keys(saved), _without_execution_keys(cfg))
+    if diffs:
+        hint = (f"\n(the run predates {legacy}, whose values for older runs differ from today's defaults: pass "
+                f"them with --set or the overlay in experiments/ablations/)" if legacy else "")
+        raise ConfigError("--resume: the command line resolves to a different config than the run's:\n  "
+                          + "\n  ".join(diffs) + hint)
+    return checkpoint
+
+
+def write_config(run_dir: Path, cfg: dict) -> None:
+    """Record the resolved config (a new run's, or the execution settings a continuation uses)."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    path = run_dir / CONFIG_FILE
+    text = yaml.safe_dump(cfg, sort_keys=False)
+    if not path.exists() or path.read_text() != text:
+        tmp = path.with_suffix(".yaml.tmp")
+        tmp.write_text(text)
+        tmp.replace(path)  # a run's config is never left half-written
+
+
+def runner_cfg(cfg: dict) -> dict:
+    """rsl_rl's OnPolicyRunner dict of a run: the `train` section plus obs_groups, rnd_cfg and the CSV
+    logger (a deep copy, since rsl_rl edits the dicts it is given)."""
+    from curiosity_rl.rnd import obs_groups_for, rnd_cfg_from_yaml
+
+    train = copy.deepcopy(cfg["train"])
+    train["obs_groups"] = obs_groups_for(cfg["rnd"])
+    rnd_cfg = rnd_cfg_from_yaml(cfg["rnd"])
+    if rnd_cfg is not None:
+        train["algorithm"]["rnd_cfg"] = rnd_cfg
+    train["logger"] = {"class_name": "curiosity_rl.csv_logging:CsvLogWriter"}
+    train["run_name"] = ""
+    return train
+
+
+def raise_keyboard_interrupt(signum, frame):
+    """SIGTERM handler: stop like Ctrl-C, so that the run saves a checkpoint on the way out."""
+    raise KeyboardInterrupt(f"signal {signum}")
