@@ -19,7 +19,6 @@ import time
 
 import gymnasium as gym
 import mujoco
-import mujoco.batch as mjb
 import numpy as np
 import torch
 
@@ -47,10 +46,10 @@ def bench_env(num_envs: int, steps: int, seed: int, actuator: str = "native") ->
 
 
 def bench_raw(num_envs: int, steps: int, seed: int) -> float:
-    """The ceiling: the env's batch with the same (native PD) actuators, one Batch.step(nstep=decimation) per
+    """The ceiling: the env's simulation with the same (native PD) actuators, one step(nstep=decimation) per
     policy step and nothing else but writing the targets."""
     env = make(TASK, num_envs, seed=seed)  # same model, initial states and per-env parameters
-    batch, decimation, ctrl = env.batch, env.decimation, env.ctrl
+    sim, decimation, ctrl = env.sim, env.decimation, env.ctrl
     rng = np.random.default_rng(seed)
     for i in range(steps + 5):
         if i == 5:
@@ -58,10 +57,7 @@ def bench_raw(num_envs: int, steps: int, seed: int) -> float:
         a = rng.uniform(-1, 1, (num_envs, 16))
         ctrl[:, :12] = env.default_joint_pos[:12] + 0.5 * a[:, :12]
         ctrl[:, 12:] = 10.0 * a[:, 12:]
-        try:
-            batch.step(nstep=decimation)
-        except mjb.SimulationError:
-            pass
+        sim.step(nstep=decimation)  # failed envs keep failing: this measures throughput only
     return steps * num_envs / (time.perf_counter() - start)
 
 

@@ -51,14 +51,12 @@ class ContactReader:
 
     def __init__(self, env):
         self.env = env
-        self.model = env.batch.get_model(0)
-        self.data = mujoco.MjData(self.model)
+        self.model, self.data = env.sim.env_model_and_data(0)
         self.robot_root = self.model.body(C.BASE_BODY).id
 
     def pairs(self, sim: int) -> list[tuple[str, str]]:
         """(robot part, partner) of every contact of env `sim` that involves the robot."""
-        self.env.batch.get_model(sim, model=self.model)
-        self.env.batch.get_data(sim, data=self.data)
+        self.env.sim.env_model_and_data(sim, self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
         out = []
         for con in self.data.contact[: self.data.ncon]:

@@ -51,7 +51,7 @@ def play(args: argparse.Namespace) -> dict:
     steps_per_episode = env.max_episode_length if args.max_steps is None else min(args.max_steps,
                                                                                   env.max_episode_length)
     total_steps = steps_per_episode * args.episodes
-    view = SimView(env.batch, 0)
+    view = SimView(env.sim, 0)
     camera = writer = recorder = None
     if args.video is not None:
         camera = FollowCamera(view, env.base_id, width=args.width, height=args.height, azimuth=args.azimuth,

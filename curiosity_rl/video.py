@@ -54,23 +54,21 @@ def select_gl_backend() -> str:
 
 
 class SimView:
-    """An MjModel/MjData copy of simulation `sim` of a `mujoco.batch.Batch`, for drawing and recording.
+    """An MjModel/MjData copy of env `env_id` of a simulation (envs/sim), for drawing and recording.
 
     `update()` copies the per-simulation model fields (handle height, bin position) and the state, and
     recomputes the kinematics (a non-persistent batch hands over the state only).
     """
 
-    def __init__(self, batch, sim: int = 0):
+    def __init__(self, sim, env_id: int = 0):
         import mujoco
 
         self._mujoco = mujoco
-        self.batch, self.sim = batch, int(sim)
-        self.model = batch.get_model(self.sim)
-        self.data = batch.get_data(self.sim)
+        self.sim, self.env_id = sim, int(env_id)
+        self.model, self.data = sim.env_model_and_data(self.env_id)
 
     def update(self) -> None:
-        self.batch.get_model(self.sim, self.model)
-        self.batch.get_data(self.sim, self.data)
+        self.sim.env_model_and_data(self.env_id, self.model, self.data)
         self._mujoco.mj_forward(self.model, self.data)
 
 

@@ -5,6 +5,7 @@ env:
   seed: 0
   episode_length_s: 8.0          # A.1: episodes time out after 8 s
   sim:
+    backend: batch               # physics backend (curiosity_rl/envs/sim): batch = mujoco.batch on the CPU
     timestep: 0.01               # physics at 100 Hz (docs/env.md "Physics cost"; 0.005 x 4 until issue 10:
     decimation: 2                # experiments/ablations/physics_5ms.yaml); policy at 50 Hz
     nthread: 0                   # 0: all cores

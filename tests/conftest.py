@@ -26,10 +26,10 @@ def place_biped(env, x: np.ndarray, y: float = 0.0) -> None:
         joints[env_joint(env, f"{leg}_KFE")] = 0.0
     q[:, env.act_qadr] = joints
     env.qvel[:] = 0.0
-    env.batch.forward()
+    env.sim.forward()
     lowest = env.xpos[:, env.wheel_ids, 2].min(axis=1) - 0.1
     q[:, env.base_qadr + 2] -= lowest
-    env.batch.forward()
+    env.sim.forward()
 
 
 def env_joint(env, name: str) -> int:

@@ -10,8 +10,8 @@ from tests.conftest import place_biped
 
 def _hinge_handle_forces(env):
     """Passive plus applied generalised forces on hinge and handle after a forward pass."""
-    passive_field = env.batch.bind("qfrc_passive")  # bind before the call that computes it
-    env.batch.forward()
+    passive_field = env.sim.bind("qfrc_passive")  # bind before the call that computes it
+    env.sim.forward()
     passive = passive_field[:, env.door_dadr]
     return passive + env.qfrc_applied[:, env.door_dadr]
 
@@ -82,8 +82,8 @@ class TestLatch:
         env = make("pull_door", 2, seed=0)
         env.qpos[:, env.door_qadr[1]] = env.unlock_threshold + 0.05
         env.qpos[:, env.door_qadr[0]] = 0.5
-        env.batch.forward()
-        panel = env.batch.bind("geom_xpos")[:, env.model.geom("door_panel").id]
+        env.sim.forward()
+        panel = env.sim.bind("geom_xpos")[:, env.model.geom("door_panel").id]
         assert panel[:, 0].max() < 1.5  # door centre moved towards the robot (the wall is at x = 1.5)
 
 
@@ -128,7 +128,7 @@ class TestCuriosityState:
         env = door_env
         env.qpos[:, env.door_qadr] = [0.4, 0.1]
         env.qvel[:, env.door_dadr] = [0.3, -0.2]
-        env.batch.forward()
+        env.sim.forward()
         rnd = env._compute_observations()["rnd_state"].numpy()
         cam_pos, _ = env._camera_frames(*env._base_frames())
         dist = np.linalg.norm(env.site_xpos[:, env.marker_site] - cam_pos, axis=1)
@@ -138,5 +138,5 @@ class TestCuriosityState:
     def test_distance_is_clipped_at_two_metres(self, door_env):
         env = door_env
         env.qpos[:, 0] = -3.0
-        env.batch.forward()
+        env.sim.forward()
         assert np.all(env._compute_observations()["rnd_state"].numpy()[:, 4] == pytest.approx(2.0))

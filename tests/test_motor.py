@@ -48,12 +48,12 @@ class TestNativePd:
     def test_actuator_force_is_clipped_pd(self):
         env = quadruped_env("push_door", 2, seed=0)
         assert env.actuator_mode == "native"
-        force = env.batch.bind("actuator_force")
+        force = env.sim.bind("actuator_force")
         q = env.qpos[:, env.act_qadr]
         env.ctrl[:, :12] = q[:, :12] + 0.1
         env.ctrl[:, 12:] = 2.0
         env.qvel[:, env.act_dadr] = 0.5
-        env.batch.forward()
+        env.sim.forward()
         expected_legs = np.clip(80 * 0.1 - 2 * 0.5, -80, 80)
         assert force[:, :12] == pytest.approx(np.full((2, 12), expected_legs))
         assert force[:, 12:] == pytest.approx(np.full((2, 4), 3 * (2.0 - 0.5)))

@@ -63,10 +63,10 @@ class TestTableForce:
         # Stand env 0's robot on the table (yawed 90 deg so all four wheels are on the top), package aside.
         env.qpos[0, _pk(env)] = env.site_xpos[0, env.sites[C.BIN_SITE]] + [0.0, 0.0, 0.15]
         env.qpos[0, env.base_qadr: env.base_qadr + 7] = [1.25, 0.0, 2.0, np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)]
-        env.batch.forward()
+        env.sim.forward()
         lowest = env.xpos[0, env.wheel_ids, 2].min() - C.WHEEL_RADIUS
         env.qpos[0, env.base_qadr + 2] += 0.72 - lowest - 0.002  # 2 mm into the table top
-        env.batch.forward()
+        env.sim.forward()
         state = env._step_state()
         assert state["table_force"][0, 2] != 0.0 and np.linalg.norm(state["table_force"][0]) > 10.0
         assert np.all(state["table_force"][1:] == 0.0)

@@ -79,7 +79,7 @@ class TestCollisionScope:
         env.qpos[:, env.act_qadr] = env.default_joint_pos  # the quadruped stance, without Table 3's deviation
         env.qpos[:, m.jnt_qposadr[m.joint("LF_HAA").id]] = -0.72
         env.qpos[:, m.jnt_qposadr[m.joint("RF_HAA").id]] = 0.72
-        env.batch.forward(np.arange(env.num_envs))
+        env.sim.forward(np.arange(env.num_envs))
 
     def test_self_contact_sensors_see_leg_on_leg_only(self, door_env):
         env = quadruped_env("push_door", 2, seed=0, noise={"enabled": False},

@@ -1,7 +1,7 @@
-"""The vectorised wheeled-legged robot env on `mujoco.batch.Batch`, shared by the door and package tasks.
+"""The vectorised wheeled-legged robot env, shared by the door and package tasks.
 
-All envs live in one batch stepped on a C thread pool; everything in the step and reset paths works on
-whole (num_envs, ...) arrays. Task subclasses add their scene objects, observations, curiosity state,
+All envs live in one simulation of the `envs/sim` seam (`mujoco.batch` on a C thread pool by default);
+everything in the step and reset paths works on whole (num_envs, ...) arrays. Task subclasses add their scene objects, observations, curiosity state,
 success condition and terminations through the `_task_*` hooks.
 
 Timing: joint, base and package states come from qpos/qvel (current). Other kinematic quantities (site
@@ -16,7 +16,6 @@ import time
 
 import gymnasium as gym
 import mujoco
-import mujoco.batch as mjb
 import numpy as np
 import torch
 from rsl_rl.env import VecEnv
@@ -35,6 +34,7 @@ from curiosity_rl.envs.observations import (
 from curiosity_rl.envs.randomization import check_mean_range, uniform_mean_range
 from curiosity_rl.envs.rewards import REWARD_GROUPS, RewardManager, schedule_scale
 from curiosity_rl.envs.scene import build_model
+from curiosity_rl.envs.sim import make_simulation
 
 
 class LocoManipEnv(VecEnv):
@@ -75,7 +75,7 @@ class LocoManipEnv(VecEnv):
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
 
         self._setup_robot(ecfg["control"])
-        self.batch = mjb.Batch(self.model, self.num_envs, nthread=int(sim["nthread"]))
+        self.sim = make_simulation(self.model, self.num_envs, sim)
         self._bind()
         self._task_setup()
 
@@ -224,7 +224,7 @@ class LocoManipEnv(VecEnv):
         return np.array([float(joints[j]) for j in C.LEG_JOINTS] + [0.0] * 4)
 
     def _bind(self) -> None:
-        b = self.batch
+        b = self.sim
         self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
         self.qfrc_applied, self.eq_active = b.bind("qfrc_applied"), b.bind("eq_active")
         self.xpos, self.site_xpos, self.sensordata = b.bind("xpos"), b.bind("site_xpos"), b.bind("sensordata")
@@ -311,10 +311,7 @@ class LocoManipEnv(VecEnv):
 
     def _physics(self, nstep: int, failed: np.ndarray) -> None:
         """Step the batch; mark envs whose simulation raised an error."""
-        try:
-            self.batch.step(nstep=nstep)
-        except mjb.SimulationError as err:
-            failed[np.asarray(err.ids)] = True
+        failed[self.sim.step(nstep)] = True
         self._task_after_physics()
 
     def _validate_actions(self, actions: torch.Tensor) -> np.ndarray:
@@ -450,12 +447,12 @@ class LocoManipEnv(VecEnv):
         """Reset the given envs to a freshly randomised initial state (Table 3)."""
         n = ids.size
         rand = self.env_cfg["randomization"]
-        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self.sim.reset(ids)
         # Model fields: global friction, added base mass; the task adds its own.
         self.geom_friction[ids, :, 0] = uniform_mean_range(self.rng, rand["friction"], n)[:, None]
         self.body_mass[ids, self.base_id] = self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n)
         self._task_randomize_model(ids)
-        self.batch.set_const(ids)
+        self.sim.apply_model(ids)
 
         qpos = self.qpos[ids]
         self.spawn_xy[ids] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
@@ -473,7 +470,7 @@ class LocoManipEnv(VecEnv):
         qpos[:, self.base_qadr + 2] = self._SPAWN_CHECK_HEIGHT
         self.qpos[ids] = qpos
         self.qvel[ids] = 0.0
-        self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_POS)
+        self.sim.forward(ids, positions_only=True)
         # Table 3's +-0.5 rad joint deviation can cross the legs (~2% of draws): redraw those envs' joints,
         # so that spawns follow Table 3 conditioned on being free of self-collision.
         for _ in range(self._SPAWN_REDRAWS):
@@ -482,11 +479,11 @@ class LocoManipEnv(VecEnv):
                 break
             redraw = np.isin(ids, colliding)
             self.qpos[colliding[:, None], self.act_qadr] = self._sample_joint_positions(spawn_pose[redraw])
-            self.batch.forward(colliding, stage=mujoco.mjtStage.mjSTAGE_POS)
+            self.sim.forward(colliding, positions_only=True)
         # Lower the robot until its lowest wheel is `clearance` above the floor.
         lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
         self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
-        self.batch.forward(ids)
+        self.sim.forward(ids)
 
         self.actions[ids] = 0.0
         self.prev_actions[ids] = 0.0

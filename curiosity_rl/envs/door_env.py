@@ -47,9 +47,9 @@ class DoorEnv(LocoManipEnv):
         self.latch_id = m.equality(C.DOOR_LATCH).id
         self.handle_body = m.body(C.DOOR_HANDLE_BODY).id
         self.marker_site = m.site(C.HANDLE_MARKER_SITE).id
-        self.jnt_stiffness = self.batch.expand("jnt_stiffness")
-        self.dof_damping = self.batch.expand("dof_damping")
-        self.body_pos = self.batch.expand("body_pos")
+        self.jnt_stiffness = self.sim.expand("jnt_stiffness")
+        self.dof_damping = self.sim.expand("dof_damping")
+        self.body_pos = self.sim.expand("body_pos")
         self.unlocked = np.zeros(self.num_envs, dtype=bool)
         self.initial_marker = np.zeros((self.num_envs, 3))
 

@@ -46,7 +46,7 @@ class PackageEnv(LocoManipEnv):
         # The bin stays on its side of the table, its walls clear of the table top in y.
         side = np.sign(self.bin_pos0[1] - table_centre[1])
         self.bin_y_limit = (side, table_centre[1] + side * (table_top.size[1] + float(floor.size[1])))
-        self.body_pos = self.batch.expand("body_pos")
+        self.body_pos = self.sim.expand("body_pos")
         self.package_start = np.zeros((self.num_envs, 2))
 
     def _task_randomize_model(self, ids: np.ndarray) -> None:
