@@ -24,13 +24,7 @@ from tensordict import TensorDict
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.math_utils import quat_mul, quat_to_mat, yaw_quat
 from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
-from curiosity_rl.envs.observations import (
-    ROBOT_OBS_DIM,
-    ROBOT_OBS_LAYOUT,
-    in_fov,
-    noise_scale_vector,
-    wheel_angle_features,
-)
+from curiosity_rl.envs.observations import ROBOT_OBS_TERMS, Frames, ObsTerm, in_fov, noise_scale_vector
 from curiosity_rl.envs.randomization import check_mean_range, uniform_mean_range
 from curiosity_rl.envs.rewards import REWARD_GROUPS, RewardManager, schedule_scale
 from curiosity_rl.envs.scene import build_model
@@ -46,8 +40,8 @@ class LocoManipEnv(VecEnv):
     """
 
     task_kind: str = ""
-    # Observed task points subject to the FOV simulation: overridden by the tasks.
-    fov_points: tuple[str, ...] = ()
+    # The task's observation terms (task points, then privileged critic terms), after ROBOT_OBS_TERMS.
+    obs_terms: tuple[ObsTerm, ...] = ()
 
     def __init__(self, cfg: dict, device: str | torch.device = "cpu"):
         self.cfg = copy.deepcopy(cfg)
@@ -85,8 +79,10 @@ class LocoManipEnv(VecEnv):
         self.distance_clip = float(obs_cfg["distance_clip"])
         noise = ecfg["noise"]
         self.noise_enabled = bool(noise["enabled"])
-        self.noise_scale = noise_scale_vector(
-            list(ROBOT_OBS_LAYOUT) + [("object_pos", 3)] * self.num_task_points, noise)
+        terms = ROBOT_OBS_TERMS + tuple(self.obs_terms)
+        self.policy_terms = tuple(t for t in terms if t.group == "policy")
+        self.critic_terms = tuple(t for t in terms if t.group == "critic")
+        self.noise_scale = noise_scale_vector(self.policy_terms, noise)
 
         rcfg = ecfg["rewards"]
         params = {k: v for k, v in rcfg.items() if k != "weights"}
@@ -407,32 +403,24 @@ class LocoManipEnv(VecEnv):
     # ------------------------------------------------------------------ observations
     def _compute_observations(self, frames: tuple[np.ndarray, np.ndarray] | None = None) -> TensorDict:
         base_pos, base_mat = self._base_frames() if frames is None else frames
-        cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
-        lin_vel = np.einsum("nji,nj->ni", base_mat, self.qvel[:, self.base_dadr: self.base_dadr + 3])
-        ang_vel = self.qvel[:, self.base_dadr + 3: self.base_dadr + 6]  # free-joint angular velocity is local
-        gravity = -base_mat[:, 2, :]  # world -z in the base frame
-        joint_pos = self.qpos[:, self.act_qadr] - self.default_joint_pos
-        hooks = wheel_angle_features(self.qpos[:, self.front_wheel_qadr])
-        robot = np.concatenate([lin_vel, ang_vel, gravity, joint_pos[:, : C.NUM_LEG_JOINTS], hooks,
-                                self.qvel[:, self.act_dadr], self.actions], axis=1)
-        points = self._task_points(cam_pos, cam_mat)  # name -> (N, 3) camera-frame positions
-        clean = np.concatenate([robot] + list(points.values()), axis=1)
+        f = Frames(base_pos, base_mat, *self._camera_frames(base_pos, base_mat))
+        pieces = [term.fn(self, f) for term in self.policy_terms]
+        clean = np.concatenate(pieces, axis=1)
         if self.noise_enabled:
             unit = self.rng.random(clean.shape, dtype=np.float32)  # float32 draws: half the cost of float64
             policy = clean + (2.0 * unit - 1.0) * self.noise_scale
         else:
             policy = clean.copy()  # the FOV mask below must not reach the critic's copy
-        visible = {name: np.ones(self.num_envs, dtype=bool) for name in points}
-        if self.fov_enabled:
-            offset = ROBOT_OBS_DIM
-            for name, rel in points.items():
-                if name in self.fov_points:
-                    visible[name] = in_fov(rel, self.fov_half_angle)
-                    policy[~visible[name], offset: offset + 3] = 0.0
-                offset += 3
-        self.visible = visible
-        critic = np.concatenate([clean, self._task_privileged(base_pos, visible)], axis=1)
-        rnd = self._task_rnd_state(cam_pos)
+        visible, offset = {}, 0
+        for term, value in zip(self.policy_terms, pieces):
+            if term.fov:
+                visible[term.name] = (in_fov(value, self.fov_half_angle) if self.fov_enabled
+                                      else np.ones(self.num_envs, dtype=bool))
+                policy[~visible[term.name], offset: offset + term.width] = 0.0
+            offset += term.width
+        self.visible = visible  # read by the critic terms and the logs
+        critic = np.concatenate([clean] + [term.fn(self, f) for term in self.critic_terms], axis=1)
+        rnd = self._task_rnd_state(f.cam_pos)
         return TensorDict({
             "policy": self._to_torch(policy),
             "critic": self._to_torch(critic),
@@ -508,7 +496,8 @@ class LocoManipEnv(VecEnv):
         (viewing direction), up, half_angle, target, visible (geometrically inside the cone)."""
         base_pos, base_mat = self._base_frames()
         cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
-        rel = self._task_points(cam_pos, cam_mat)[self.fov_points[0]][env_id]
+        term = next(t for t in self.obs_terms if t.fov)
+        rel = term.fn(self, Frames(base_pos, base_mat, cam_pos, cam_mat))[env_id]
         pos, mat = cam_pos[env_id], cam_mat[env_id]
         return {"apex": pos, "axis": -mat[:, 2], "up": mat[:, 1], "half_angle": self.fov_half_angle,
                 "target": pos + mat @ rel, "visible": bool(in_fov(rel[None], self.fov_half_angle)[0])}
@@ -528,8 +517,6 @@ class LocoManipEnv(VecEnv):
         return {}
 
     # ------------------------------------------------------------------ task hooks
-    num_task_points: int = 0
-
     def _task_model_kwargs(self) -> dict:
         return {}
 
@@ -552,12 +539,6 @@ class LocoManipEnv(VecEnv):
         """Runs after each batch call: every substep with dc_motor, every policy step with native actuators."""
 
     def _task_state(self, state: dict) -> None:
-        raise NotImplementedError
-
-    def _task_points(self, cam_pos: np.ndarray, cam_mat: np.ndarray) -> dict:
-        raise NotImplementedError
-
-    def _task_privileged(self, base_pos: np.ndarray, visible: dict) -> np.ndarray:
         raise NotImplementedError
 
     def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:

@@ -13,19 +13,49 @@ import numpy as np
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.base_env import LocoManipEnv
-from curiosity_rl.envs.observations import in_camera_frame
+from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
 from curiosity_rl.envs.randomization import uniform_mean_range
 
 
 AJAR_RAD = 0.5  # hinge angle past which `Metrics/door_ajar` counts a door as opened, short of success
 
 
+def _base_height(env, f: Frames) -> np.ndarray:
+    return f.base_pos[:, 2:3]
+
+
+def _door_joint_pos(env, f: Frames) -> np.ndarray:
+    return env.qpos[:, env.door_qadr]
+
+
+def _door_joint_vel(env, f: Frames) -> np.ndarray:
+    return env.qvel[:, env.door_dadr]
+
+
+def _unlocked(env, f: Frames) -> np.ndarray:
+    return env.unlocked[:, None].astype(float)
+
+
+def _handle_visible(env, f: Frames) -> np.ndarray:
+    return env.visible["handle"][:, None].astype(float)
+
+
 class DoorEnv(LocoManipEnv):
     """Open a door: +1 per second while 1.5 < q_hinge < 2.1 (eq. 2)."""
 
     task_kind = "door"
-    num_task_points = 2  # handle, initial handle
-    fov_points = ("handle",)
+    obs_terms = (
+        # Table 2's door observations: the handle marker (FOV-masked, A.2) and its initial position, which
+        # the robot keeps by localisation and is never masked.
+        camera_point("handle", lambda env: env.site_xpos[:, env.marker_site], fov=True),
+        camera_point("handle_initial", lambda env: env.initial_marker, fov=False),
+        # Privileged, critic only.
+        ObsTerm("base_height", _base_height, 1, group="critic"),
+        ObsTerm("door_joint_pos", _door_joint_pos, 2, group="critic"),  # hinge, handle
+        ObsTerm("door_joint_vel", _door_joint_vel, 2, group="critic"),
+        ObsTerm("door_unlocked", _unlocked, 1, group="critic"),
+        ObsTerm("handle_visible", _handle_visible, 1, group="critic"),
+    )
 
     def _task_model_kwargs(self) -> dict:
         door = self.env_cfg["task"]["door"]
@@ -88,21 +118,6 @@ class DoorEnv(LocoManipEnv):
         state["marker_pos"] = marker
         wheels = self.xpos[:, self.front_wheel_ids]
         state["wheel_handle_dist"] = np.linalg.norm(wheels - marker[:, None, :], axis=-1).min(axis=1)
-
-    def _task_points(self, cam_pos: np.ndarray, cam_mat: np.ndarray) -> dict:
-        return {
-            "handle": in_camera_frame(cam_pos, cam_mat, self.site_xpos[:, self.marker_site]),
-            "handle_initial": in_camera_frame(cam_pos, cam_mat, self.initial_marker),
-        }
-
-    def _task_privileged(self, base_pos: np.ndarray, visible: dict) -> np.ndarray:
-        return np.concatenate([
-            base_pos[:, 2:3],
-            self.qpos[:, self.door_qadr],
-            self.qvel[:, self.door_dadr],
-            self.unlocked[:, None].astype(float),
-            visible["handle"][:, None].astype(float),
-        ], axis=1)
 
     def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
         dist = np.linalg.norm(self.site_xpos[:, self.marker_site] - cam_pos, axis=1)

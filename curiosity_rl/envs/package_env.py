@@ -7,16 +7,36 @@ import numpy as np
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.base_env import LocoManipEnv
-from curiosity_rl.envs.observations import in_camera_frame
+from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
 from curiosity_rl.envs.randomization import uniform_mean_range
+
+
+def _base_height(env, f: Frames) -> np.ndarray:
+    return f.base_pos[:, 2:3]
+
+
+def _package_vel(env, f: Frames) -> np.ndarray:
+    return env.qvel[:, env.package_dadr: env.package_dadr + 3]
+
+
+def _support_contacts(env, f: Frames) -> np.ndarray:
+    return (env.sensordata[:, env.support_adr] > 0).astype(float)  # table, left wheel, right wheel
 
 
 class PackageEnv(LocoManipEnv):
     """Grab, move and drop a package into a bin."""
 
     task_kind = "package"
-    num_task_points = 3  # package, table, bin
-    fov_points = ("package", "table", "bin")  # masked only if observations.fov_enabled (off in the paper)
+    obs_terms = (
+        # Table 2's package observations; FOV-masked only if observations.fov_enabled (off in the paper, A.2).
+        camera_point("package", lambda env: env.qpos[:, env.package_qadr: env.package_qadr + 3], fov=True),
+        camera_point("table", lambda env: env.site_xpos[:, env.sites[C.TABLE_SITE]], fov=True),
+        camera_point("bin", lambda env: env.site_xpos[:, env.sites[C.BIN_SITE]], fov=True),
+        # Privileged, critic only.
+        ObsTerm("base_height", _base_height, 1, group="critic"),
+        ObsTerm("package_vel", _package_vel, 3, group="critic"),
+        ObsTerm("support_contacts", _support_contacts, 3, group="critic"),
+    )
 
     def _task_setup(self) -> None:
         m = self.model
@@ -82,19 +102,6 @@ class PackageEnv(LocoManipEnv):
         state["left_wheel_package_dist"] = np.linalg.norm(wheels[:, 0] - self.site_xpos[:, self.sites[C.PACKAGE_LEFT_SITE]], axis=1)
         state["right_wheel_package_dist"] = np.linalg.norm(wheels[:, 1] - self.site_xpos[:, self.sites[C.PACKAGE_RIGHT_SITE]], axis=1)
         state["package_bin_dist"] = np.linalg.norm(offset, axis=1)
-
-    def _task_points(self, cam_pos: np.ndarray, cam_mat: np.ndarray) -> dict:
-        package = self.qpos[:, self.package_qadr: self.package_qadr + 3]
-        return {
-            "package": in_camera_frame(cam_pos, cam_mat, package),
-            "table": in_camera_frame(cam_pos, cam_mat, self.site_xpos[:, self.sites[C.TABLE_SITE]]),
-            "bin": in_camera_frame(cam_pos, cam_mat, self.site_xpos[:, self.sites[C.BIN_SITE]]),
-        }
-
-    def _task_privileged(self, base_pos: np.ndarray, visible: dict) -> np.ndarray:
-        contacts = (self.sensordata[:, self.support_adr] > 0).astype(float)
-        return np.concatenate([base_pos[:, 2:3], self.qvel[:, self.package_dadr: self.package_dadr + 3], contacts],
-                              axis=1)
 
     def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
         package = self.qpos[:, self.package_qadr: self.package_qadr + 3]
