@@ -125,6 +125,8 @@ env:
     standing_fraction_height: 0.8         # and base centre above this height
     dense_distance_scale: 0.5    # m, kernel 1 - tanh(d / scale) of the dense distance terms
     dense_hinge_clip: 1.8        # rad, clip of the dense hinge-angle term
+    only_positive: false         # clip each step's total task + standing + shaping reward at 0 (legged_gym's
+                                 # only_positive_rewards, the pipeline of [15]); the intrinsic reward is not clipped
     weights:                     # Table 1; 0 disables a term. Penalty formulas carry their own minus sign.
       door_opened: 0.0
       package_delivered: 0.0

@@ -111,6 +111,20 @@ class TestEnvRewards:
         parts = sum(env.rewards.episode_sums[k] - before[k] for k in before)
         assert rew.numpy() == pytest.approx(parts, rel=1e-5, abs=1e-7)
 
+    def test_only_positive_clips_the_total_at_zero(self):
+        """legged_gym's only_positive_rewards: with large penalties (noisy actions, stiff weights) the step's
+        total is negative without the clip and exactly max(total, 0) with it."""
+        from curiosity_rl.envs import make
+
+        rewards = {}
+        for clip in (False, True):
+            env = make("push_door", 4, seed=0, sim={"nthread": 1},
+                       rewards={"only_positive": clip, "weights": {"action_rate": 10.0}})
+            gen = torch.Generator().manual_seed(0)
+            rewards[clip] = np.stack([env.step(torch.randn(4, 16, generator=gen) * 3)[1].numpy() for _ in range(5)])
+        assert (rewards[False] < 0).any()
+        np.testing.assert_allclose(rewards[True], np.maximum(rewards[False], 0.0), rtol=1e-6, atol=1e-9)
+
     def test_success_and_episode_sums_logged_at_episode_end(self, door_env):
         env = door_env
         env.qpos[:, env.door_qadr[1]] = 0.6

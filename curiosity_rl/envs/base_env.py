@@ -85,7 +85,8 @@ class LocoManipEnv(VecEnv):
         self.noise_scale = noise_scale_vector(self.policy_terms, noise)
 
         rcfg = ecfg["rewards"]
-        params = {k: v for k, v in rcfg.items() if k != "weights"}
+        self.only_positive_rewards = bool(rcfg["only_positive"])
+        params = {k: v for k, v in rcfg.items() if k not in ("weights", "only_positive")}
         params.update(self._task_reward_params())
         self.rewards = RewardManager(rcfg["weights"], self.task_kind, params, self.step_dt, self.num_envs)
         self._setup_schedule()
@@ -281,6 +282,8 @@ class LocoManipEnv(VecEnv):
         # Per-env task success of this step, before any reset: evaluate.py reads it at episode ends.
         self.step_success = self._task_success(state)
         rewards = self.rewards.compute(state)
+        if self.only_positive_rewards:  # a step's penalties never make ending the episode early pay
+            np.maximum(rewards, 0.0, out=rewards)
         rewards[unstable] = 0.0
 
         self.episode_length_buf += 1
