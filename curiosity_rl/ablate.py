@@ -351,7 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--rewards", default="curiosity,sparse,dense",
                         help=f"comma-separated formulations out of {','.join(T.REWARDS)}")
     parser.add_argument("--cw", default=None, help="comma-separated intrinsic weights for curiosity runs "
-                                                   f"(default: train.py's {T.DEFAULT_CW:g})")
+                                                   "(default: the task YAML's rnd.weight)")
     parser.add_argument("--seeds", default="1-3", help="seeds, e.g. 1-10 or 1,4,7")
     parser.add_argument("--max-iterations", type=int, default=None)
     parser.add_argument("--num-envs", type=int, default=None)

@@ -23,7 +23,6 @@ from curiosity_rl.envs import REGISTRY, make
 
 REWARDS = ("curiosity", "sparse", "dense")
 PROFILES = ("cpu", "gpu")
-DEFAULT_CW = 100.0
 
 
 def reward_overlays(task: str, reward: str) -> list[Path]:
@@ -44,8 +43,8 @@ def resolve_config(args: argparse.Namespace) -> dict:
     overlays = reward_overlays(args.task, args.reward) + [EXPERIMENTS_DIR / "profiles" / f"{args.profile}.yaml"]
     overlays += [Path(p) for p in args.overlay]
     overrides = []
-    if args.reward == "curiosity":
-        overrides.append(f"rnd.weight={args.cw if args.cw is not None else DEFAULT_CW}")
+    if args.cw is not None:  # otherwise the task YAML's rnd.weight (Table 1: 100)
+        overrides.append(f"rnd.weight={args.cw}")
     for flag, key in (("num_envs", "env.num_envs"), ("seed", "env.seed"), ("max_iterations", "run.max_iterations")):
         if getattr(args, flag) is not None:
             overrides.append(f"{key}={getattr(args, flag)}")
@@ -116,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--task", required=True, choices=sorted(REGISTRY))
     parser.add_argument("--reward", default="curiosity", choices=REWARDS,
                         help="curiosity: sparse task reward + RND; sparse: no RND; dense: A.3.1's dense terms, no RND")
-    parser.add_argument("--cw", type=float, default=None, help=f"intrinsic reward weight (default {DEFAULT_CW:g})")
+    parser.add_argument("--cw", type=float, default=None, help="intrinsic reward weight (default: the task YAML's rnd.weight, Table 1's 100)")
     parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--num-envs", type=int, default=None)
     parser.add_argument("--max-iterations", type=int, default=None, help="default: run.max_iterations (2000)")
