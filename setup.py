@@ -20,5 +20,6 @@ setup(
         "onnx",
         "matplotlib>=3.8",
     ],
-    extras_require={"dev": ["pytest"], "ray": ["ray>=2.40,<3"]},
+    extras_require={"dev": ["pytest"], "ray": ["ray>=2.40,<3"],
+                    "gpu": ["mujoco-warp>=4.0,<5", "warp-lang>=1.20,<2"]},
 )

@@ -5,10 +5,13 @@ env:
   seed: 0
   episode_length_s: 8.0          # A.1: episodes time out after 8 s
   sim:
-    backend: batch               # physics backend (curiosity_rl/envs/sim): batch = mujoco.batch on the CPU
+    backend: batch               # physics backend (curiosity_rl/envs/sim): batch = mujoco.batch on the CPU;
+                                 # warp = MuJoCo Warp, cpu device only for now (pip install -e ".[gpu]")
     timestep: 0.01               # physics at 100 Hz (docs/env.md "Physics cost"; 0.005 x 4 until issue 10:
     decimation: 2                # experiments/ablations/physics_5ms.yaml); policy at 50 Hz
     nthread: 0                   # 0: all cores
+    nconmax: 64                  # warp only: contacts per world, pooled over all worlds (random actions: max 11)
+    njmax: 256                   # warp only: constraint rows per world, a hard per-world limit (max seen 46)
     solver: newton
     iterations: 20
     ls_iterations: 10

@@ -18,11 +18,21 @@ def _sim(num_envs=3, **sim_overrides):
 
 
 def test_unknown_backend_names_the_accepted_ones():
-    with pytest.raises(ValueError, match=r"sim.backend must be one of \['batch'\], got 'physx'"):
+    with pytest.raises(ValueError, match=r"sim.backend must be one of \['batch', 'warp'\], got 'physx'"):
         _sim(backend="physx")
     with pytest.raises(ValueError, match="sim.backend must be one of"):
         make("push_door", 2, seed=0, overrides=["env.sim.backend=physx"])
-    assert set(BACKENDS) == {"batch"}
+    assert set(BACKENDS) == {"batch", "warp"}
+
+
+def test_warp_without_mujoco_warp_says_how_to_install(monkeypatch):
+    """The warp backend is optional: it is imported only when chosen (tests/test_sim_warp.py tests it)."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "mujoco_warp", None)  # makes `import mujoco_warp` fail
+    monkeypatch.delitem(sys.modules, "curiosity_rl.envs.sim.warp", raising=False)
+    with pytest.raises(ImportError, match=r'pip install -e "\.\[gpu\]"'):
+        _sim(backend="warp")
 
 
 def test_bound_arrays_are_live_and_per_env():

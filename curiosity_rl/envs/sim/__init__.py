@@ -4,6 +4,8 @@ Task code, rewards, observations and terminations never import a physics backend
 `Simulation` (the protocol below) made by `make_simulation` from the YAML's `env.sim.backend`.
 
     batch   mujoco.batch.Batch, simulations on a CPU thread pool; arrays are numpy views (the default)
+    warp    MuJoCo Warp (curiosity_rl/envs/sim/warp.py), Warp's cpu device for now; needs the `gpu` extra,
+            `pip install -e ".[gpu]"`, and is imported only when chosen
 """
 
 from __future__ import annotations
@@ -15,7 +17,19 @@ import numpy as np
 
 from curiosity_rl.envs.sim.batch import BatchSimulation
 
-BACKENDS = {"batch": BatchSimulation}
+
+def _warp_simulation(model: mujoco.MjModel, num_envs: int, sim_cfg: dict) -> Simulation:
+    """Import the warp backend only when it is chosen: mujoco_warp and warp-lang are optional."""
+    try:
+        from curiosity_rl.envs.sim.warp import WarpSimulation
+    except ImportError as err:
+        raise ImportError(f'sim.backend "warp" needs mujoco-warp and warp-lang: pip install -e ".[gpu]" ({err})'
+                          ) from err
+    return WarpSimulation(model, num_envs, sim_cfg)
+
+
+# Backend name -> factory(model, num_envs, sim_cfg).
+BACKENDS = {"batch": BatchSimulation, "warp": _warp_simulation}
 
 
 class Simulation(Protocol):
