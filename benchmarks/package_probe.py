@@ -5,16 +5,19 @@ legs squeezes the package between the front wheels, lifts it off the table, carr
     python benchmarks/package_probe.py --video docs/results/package_probe.mp4
     python benchmarks/package_probe.py --trials 20 --seed 0  # friction, package mass, placements from Table 3
     python benchmarks/package_probe.py --trace 0.1          # the grip's state every 0.1 s
-    python benchmarks/package_probe.py --package-size 0.1 0.23 0.1 --impratio 10 --no-margins   # what-ifs
+    python benchmarks/package_probe.py --old-package --trials 20 --seed 0   # the model before issue 12
+    python benchmarks/package_probe.py --package-size 0.1 0.15 0.1 --impratio 10   # what-ifs
 
 The model is the package task's (same MJCF, actuators, gains, torque limits, joint limits and physics settings
 as training), with Table 3 applied as PackageEnv applies it: one friction coefficient for every geom, the
 package mass, the package's offset on the table and the bin's offset (the last two have zero range in
 training, A.3.3). The what-if flags change the model for an experiment only: the package's half-sizes, the
-solver's impratio, and the 1 cm margins of table top and package. What is scripted:
+solver's impratio, and `--old-package`, the model before issue 12's change (a 0.3 m wide package, half-sizes
+0.1 0.15 0.1, with margin 0.01 and gap 0.01 on it and on the table top; `--package-size` still sets the size).
+What is scripted:
 - The base is held upright (biped pose) by a weld to a mocap body, 5 mm above standing height so that the hind
   wheels do not drag. The mocap body drives along its heading and turns in place, at <= 0.25 m/s and
-  <= 0.6 rad/s with 0.5 s ramps, as a wheeled biped can: 0.3 m forward to the table (hind hips 3 cm from its
+  <= 0.6 rad/s with 0.5 s ramps, as a wheeled biped can: 0.3 m forward to the table (hind hips 4 cm from its
   edge), back 0.3 m with the package, a right turn, along the table's side to the bin's line, a left turn,
   forward until the hind wheels are 2 cm from the bin's front wall. Balancing and driving are the policy's
   job; this probe asks whether legs, wheels, package, table and bin allow the grab at all.
@@ -32,8 +35,9 @@ Success: the package ends in the bin as PackageEnv's `package_in_bin` defines it
 bin site < the bin's inner half-size, height above the site in (0, bin_height)) and no contact of a
 terminating body (constants.COLLISION_BODIES: base, hips, thighs, shanks) with anything happened on the way.
 Also reported: the policy steps on which the package touched neither table nor front wheel away from the bin,
-the env's `package_unsupported` termination (A.1). On the trained model the grab fails (the rims can only
-hold the package's top edges) and `--package-size 0.1 0.23 0.1 --no-margins` succeeds at the means:
+the env's `package_unsupported` termination (A.1). On the trained model (package.xml since issue 12: a 0.46 m
+wide package, no margins) the script delivers the package at the means; on `--old-package` the grab fails (the
+shanks leave the rims only the package's top edges, and the margins make it rest 2 cm above the table):
 docs/results/package.md, section 2.
 """
 
@@ -55,11 +59,11 @@ from curiosity_rl.envs.scene import build_model
 BIPED_QUAT = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])  # base x-axis up
 BASE_HEIGHT = 1.065  # m; the hind wheels touch the floor at 1.06
 START_XY = (0.55, 0.0)  # m, base at the start, facing +x (the table's near edge is at x = 0.95)
-APPROACH = 0.30  # m driven to the table: the hind hip capsules (r 0.06) then stand 3 cm clear of its edge
+APPROACH = 0.30  # m driven to the table: the hind hip capsules (r 0.06) then stand 4 cm clear of its edge
 RAISED = np.array([0.30, 0.26, 1.20])  # wheel centre in the heading frame (forward, |left|, height) when free
 OPEN_SIDE = 0.26  # m, |lateral| of the free wheel centres (HAA = 0 puts them at 0.259)
 OPEN_MARGIN = 0.06  # m the open wheel centres stand outside the grip's: the shanks pass clear of the package
-SHANK_CLEARANCE = 0.02  # m, shank to package surface at the planned grip (the package's margin is 0.01)
+SHANK_CLEARANCE = 0.02  # m, shank to package surface at the planned grip (the old package's margin was 0.01)
 GRIP_SEARCH = (0.03, 0.08)  # m, wheel-centre heights searched: from the package's centre + 0.03 to its top + 0.08
 SQUEEZE = 0.2  # rad of HAA inwards past the contact: kp * 0.2 = 16 N m on each HAA
 LIFT = 0.06  # m the package is lifted off the table
@@ -72,6 +76,8 @@ RAMP = 0.5  # s to reach full speed and to stop
 POLICY_DT = 0.02  # s, the policy rate the targets are sent at
 DAMPING = 0.05  # s: targets lead against the joint velocity, kp * 0.05 = 4 N m s/rad on top of kd = 2
 HIND_WHEEL_TO_BIN = 0.02  # m left between the hind wheels and the bin's front wall
+OLD_PACKAGE_SIZE = (0.1, 0.15, 0.1)  # m, the package's half-sizes before issue 12
+OLD_MARGIN = 0.01  # m, margin and gap of table_top and package_geom before issue 12
 
 
 @dataclass
@@ -94,9 +100,9 @@ class PackageParams:
 @dataclass
 class WhatIf:
     """Model changes for an experiment; the defaults are the trained model."""
-    package_size: tuple | None = None  # half-sizes (x, y, z), m; None keeps package.xml's (0.1, 0.15, 0.1)
+    package_size: tuple | None = None  # half-sizes (x, y, z), m; None keeps the model's (package.xml: 0.1, 0.23, 0.1)
     impratio: float | None = None  # None keeps sim.impratio (1.0)
-    no_margins: bool = False  # table_top and package_geom without their 1 cm margins (and gaps)
+    old_package: bool = False  # before issue 12: OLD_PACKAGE_SIZE, OLD_MARGIN as margin and gap of table top, package
 
 
 @dataclass
@@ -104,7 +110,7 @@ class Grip:
     """A planned grip in the heading frame: wheel centre (forward, |left|, height), where the rim touches."""
     wheel: np.ndarray
     contact: np.ndarray
-    shank_distance: float  # m, shank to package surface (geometric; contacts count below the package's margin)
+    shank_distance: float  # m, shank to package surface (geometric; contacts count below the geoms' margins)
     above_top: float  # m, wheel centre above the package's top face
 
 
@@ -164,7 +170,7 @@ class PackageProbe:
         self.frames: list[np.ndarray] = []
         self.renderer = mujoco.Renderer(m, 320, 400) if render else None
         self.cameras = []
-        for azimuth, elevation, distance, lookat in ((225, -25, 3.0, (0.9, -0.4, 0.6)), (90, -10, 1.2, (1.0, 0.0, 0.85))):
+        for azimuth, elevation, distance, lookat in ((225, -25, 3.0, (0.9, -0.4, 0.6)), (90, -15, 1.2, (1.1, 0.0, 0.85))):
             cam = mujoco.MjvCamera()
             cam.azimuth, cam.elevation, cam.distance, cam.lookat[:] = azimuth, elevation, distance, lookat
             self.cameras.append(cam)
@@ -177,16 +183,19 @@ class PackageProbe:
         spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1=C.BASE_BODY, name2="anchor",
                           objtype=mujoco.mjtObj.mjOBJ_BODY, solref=[0.02, 1.0],
                           data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0])
-        if what_if.no_margins:
+        if what_if.old_package:
             for name in ("table_top", "package_geom"):
-                spec.geom(name).margin, spec.geom(name).gap = 0.0, 0.0
-        if what_if.package_size is not None:  # the sites stay on the side faces, the package on the table top
-            half = list(what_if.package_size)
+                spec.geom(name).margin, spec.geom(name).gap = OLD_MARGIN, OLD_MARGIN
+        size = what_if.package_size or (OLD_PACKAGE_SIZE if what_if.old_package else None)
+        if size is not None:  # the sites stay on the side faces, the package on the table top
+            half = list(size)
             spec.geom("package_geom").size = half
             spec.site(C.PACKAGE_LEFT_SITE).pos = [0.0, half[1], 0.0]
             spec.site(C.PACKAGE_RIGHT_SITE).pos = [0.0, -half[1], 0.0]
+            top = spec.geom("table_top")
+            surface = spec.body(C.TABLE_BODY).pos[2] + top.pos[2] + top.size[2]
             package = spec.body(C.PACKAGE_BODY)
-            package.pos = [package.pos[0], package.pos[1], 0.72 + half[2]]
+            package.pos = [package.pos[0], package.pos[1], surface + half[2]]
 
     def _randomize(self, params: PackageParams) -> None:
         """Table 3 as PackageEnv applies it (base_env._reset_envs, package_env._task_*)."""
@@ -412,7 +421,12 @@ class PackageProbe:
             print(self.trace_line())
 
     def _frame(self) -> None:
+        """Two views side by side: the scene from behind the bin, and the package seen from the base's right
+        (the second camera follows the package and turns with the base)."""
         views = []
+        side = self.cameras[1]
+        side.lookat[:] = self.package_pos() + [0.0, 0.0, 0.03]
+        side.azimuth = 90.0 + np.degrees(self.yaw)
         for cam in self.cameras:
             self.renderer.update_scene(self.d, cam)
             views.append(self.renderer.render())
@@ -566,18 +580,21 @@ def print_result(result: Result, label: str) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--video", help="write the probe's video (wide view | side view of the package) here")
+    parser.add_argument("--video", help="write the probe's video here (wide view | the package from the base's right)")
     parser.add_argument("--trials", type=int, default=0, help="also run this many Table 3 draws")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--package-size", type=float, nargs=3, metavar=("HX", "HY", "HZ"),
-                        help="what-if: the package's half-sizes, m (package.xml: 0.1 0.15 0.1)")
+                        help="what-if: the package's half-sizes, m (package.xml: 0.1 0.23 0.1; with --old-package "
+                             "this overrides its 0.1 0.15 0.1)")
     parser.add_argument("--impratio", type=float, help="what-if: the solver's impratio (sim.impratio: 1.0)")
-    parser.add_argument("--no-margins", action="store_true", help="what-if: table top and package without margins")
+    parser.add_argument("--old-package", action="store_true",
+                        help="what-if: the model before issue 12: package half-sizes 0.1 0.15 0.1, margin and gap "
+                             "0.01 on table top and package (package.xml: 0.1 0.23 0.1, no margins)")
     parser.add_argument("--trace", type=float, default=0.0, help="print the grip's state every this many seconds")
     args = parser.parse_args()
     if args.video:
         os.environ.setdefault("MUJOCO_GL", "egl")
-    what_if = WhatIf(tuple(args.package_size) if args.package_size else None, args.impratio, args.no_margins)
+    what_if = WhatIf(tuple(args.package_size) if args.package_size else None, args.impratio, args.old_package)
     probe = PackageProbe(PackageParams(), render=bool(args.video), what_if=what_if)
     probe.trace_every = int(round(args.trace / POLICY_DT))
     result = probe.run()
