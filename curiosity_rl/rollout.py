@@ -29,9 +29,10 @@ class RunError(ValueError):
 
 
 def task_of(cfg: dict) -> str:
-    """The REGISTRY task name of a resolved config."""
+    """The REGISTRY task name of a resolved config: `env.task.name`, which every task file sets (runs saved
+    before the key existed are recognised by their task kind and door direction)."""
     task = cfg["env"]["task"]
-    name = "package" if task["kind"] == "package" else f"{task['door']['opens']}_door"
+    name = task.get("name") or ("package" if task["kind"] == "package" else f"{task['door']['opens']}_door")
     if name not in REGISTRY:
         raise RunError(f"config describes task {name!r}, which is not one of {sorted(REGISTRY)}")
     return name

@@ -106,6 +106,7 @@ env:
     fov_half_angle_deg: 35.0     # cone half-angle around the camera axis
     distance_clip: 2.0           # m, clip of the distances in the curiosity state (3.3, 3.4)
   task:
+    name: ""                     # the REGISTRY name of the task (set by each task file; recorded in every run)
     kind: door                   # door | package
     door:
       opens: push                # push | pull

@@ -3,6 +3,7 @@
 extends: common.yaml
 env:
   task:
+    name: package
     kind: package
   observations:
     fov_enabled: false

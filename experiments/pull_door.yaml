@@ -2,6 +2,7 @@
 extends: common.yaml
 env:
   task:
+    name: pull_door
     kind: door
     door:
       opens: pull

@@ -2,6 +2,7 @@
 extends: common.yaml
 env:
   task:
+    name: push_door
     kind: door
     door:
       opens: push

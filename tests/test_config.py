@@ -98,3 +98,23 @@ class TestTypes:
         bad.write_text("env:\n  episode_length_s: long\n")
         with pytest.raises(ConfigError, match=f"{bad}: 'env.episode_length_s' expects a number"):
             load_task_config("push_door", overlays=[bad])
+
+
+class TestTaskName:
+    """Every task file records its REGISTRY name, and runs are recognised by it."""
+
+    @pytest.mark.parametrize("task", ["push_door", "pull_door", "package"])
+    def test_task_files_record_their_name(self, task):
+        from curiosity_rl.rollout import task_of
+        cfg = load_task_config(task)
+        assert cfg["env"]["task"]["name"] == task and task_of(cfg) == task
+
+    def test_runs_saved_before_the_name_are_recognised_by_kind(self):
+        from curiosity_rl.rollout import task_of
+        cfg = load_task_config("pull_door")
+        del cfg["env"]["task"]["name"]
+        assert task_of(cfg) == "pull_door"
+
+    def test_make_refuses_another_tasks_config(self):
+        with pytest.raises(ValueError, match="the config is the 'pull_door' task's"):
+            make("push_door", cfg=load_task_config("pull_door"))

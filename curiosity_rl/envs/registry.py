@@ -37,6 +37,9 @@ def make(task: str, num_envs: int | None = None, *, seed: int | None = None, cfg
         raise ValueError(f"unknown task {task!r}; known tasks: {sorted(REGISTRY)}")
     env_class, yaml_name = REGISTRY[task]
     cfg = load_task_config(yaml_name, overrides=list(overrides)) if cfg is None else cfg
+    recorded = cfg["env"]["task"].get("name")
+    if recorded and recorded != task:
+        raise ValueError(f"make({task!r}): the config is the {recorded!r} task's (env.task.name)")
     extra = dict(env_overrides)
     if num_envs is not None:
         extra["num_envs"] = int(num_envs)
