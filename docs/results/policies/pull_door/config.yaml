@@ -196,7 +196,7 @@ rnd:
   reward_normalization: false
 schedule:
   enabled: true
-  discovery_iterations: 1000
+  discovery_iterations: 2000
   ramp_iterations: 500
   discovery_scale: 0.1
   groups:
@@ -240,7 +240,7 @@ train:
     schedule: adaptive
     desired_kl: 0.01
 run:
-  max_iterations: 1100
+  max_iterations: 2000
   device: cpu
   torch_threads: 1
   init_at_random_ep_len: true
