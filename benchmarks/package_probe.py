@@ -54,9 +54,8 @@ import numpy as np
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.motor import MotorParams, configure_actuators
-from curiosity_rl.envs.scene import build_model
+from curiosity_rl.envs.scene import BIPED_QUAT, build_model, weld_base_to_mocap
 
-BIPED_QUAT = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])  # base x-axis up
 BASE_HEIGHT = 1.065  # m; the hind wheels touch the floor at 1.06
 START_XY = (0.55, 0.0)  # m, base at the start, facing +x (the table's near edge is at x = 0.95)
 APPROACH = 0.30  # m driven to the table: the hind hip capsules (r 0.06) then stand 4 cm clear of its edge
@@ -179,10 +178,7 @@ class PackageProbe:
     @staticmethod
     def _edit(spec: mujoco.MjSpec, what_if: WhatIf) -> None:
         """The weld to a mocap body that carries the base, and the what-ifs."""
-        spec.worldbody.add_body(name="anchor", mocap=True, pos=[*START_XY, BASE_HEIGHT], quat=BIPED_QUAT)
-        spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1=C.BASE_BODY, name2="anchor",
-                          objtype=mujoco.mjtObj.mjOBJ_BODY, solref=[0.02, 1.0],
-                          data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0])
+        weld_base_to_mocap(spec, [*START_XY, BASE_HEIGHT])
         if what_if.old_package:
             for name in ("table_top", "package_geom"):
                 spec.geom(name).margin, spec.geom(name).gap = OLD_MARGIN, OLD_MARGIN

@@ -35,9 +35,8 @@ import numpy as np
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.motor import MotorParams, configure_actuators
-from curiosity_rl.envs.scene import build_model
+from curiosity_rl.envs.scene import BIPED_QUAT, build_model, weld_base_to_mocap
 
-BIPED_QUAT = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])  # base x-axis up
 START_BASE = np.array([1.05, 0.50, 1.075])  # m; standing height is 1.07
 FOLDED = {"HFE": 1.6, "KFE": -2.0}  # front-leg fold that keeps wheels clear of door and wall
 BEND = np.array([0.0, -0.035, 0.15])  # right wheel frame: the hook's bend (end of its radial bar)
@@ -87,10 +86,7 @@ class PullProbe:
         self.unlock_threshold = float(cfg["task"]["door"]["unlock_threshold"])
 
         def add_anchor(spec):
-            spec.worldbody.add_body(name="anchor", mocap=True, pos=START_BASE, quat=BIPED_QUAT)
-            spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1=C.BASE_BODY, name2="anchor",
-                              objtype=mujoco.mjtObj.mjOBJ_BODY, solref=[0.02, 1.0],
-                              data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0])
+            weld_base_to_mocap(spec, START_BASE)
 
         m = self.m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], edit=add_anchor,
                                  handle_standoff=float(cfg["task"]["door"]["handle_standoff"]))

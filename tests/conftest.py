@@ -32,6 +32,20 @@ def place_biped(env, x: np.ndarray, y: float = 0.0) -> None:
     env.sim.forward()
 
 
+def load_benchmark(name: str):
+    """Import benchmarks/<name>.py (a script, not a package module) for its tests."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses resolve their annotations through sys.modules
+    spec.loader.exec_module(module)
+    return module
+
+
 def env_joint(env, name: str) -> int:
     from curiosity_rl.envs.constants import ACTUATED_JOINTS
 

@@ -5,25 +5,18 @@ model before (`WhatIf(old_package=True)`: 0.3 m wide, 1 cm margins on package an
 force the grip onto the package's top edges, the package rests 2 cm above the table and the grab fails
 (docs/results/package.md, section 2)."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import mujoco
 import numpy as np
 import pytest
 
-PROBE = Path(__file__).resolve().parents[1] / "benchmarks" / "package_probe.py"
+from tests.conftest import load_benchmark
+
 TABLE_SURFACE = 0.72  # m, package.xml: table z 0 + table_top z 0.70 + half-height 0.02
 
 
 @pytest.fixture(scope="module")
 def probe():
-    spec = importlib.util.spec_from_file_location("package_probe", PROBE)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses resolve their annotations through sys.modules
-    spec.loader.exec_module(module)
-    return module
+    return load_benchmark("package_probe")
 
 
 def _grip_at_the_table(probe, what_if):

@@ -1,10 +1,6 @@
 """The pull door can be opened and held with the trained robot's leg, hook, actuators and limits
 (benchmarks/pull_door_probe.py, issue 11): a scripted right-leg motion with the base carried by a weld."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import mujoco
 import numpy as np
 import pytest
@@ -13,15 +9,7 @@ from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.scene import build_model
 
-PROBE = Path(__file__).resolve().parents[1] / "benchmarks" / "pull_door_probe.py"
-
-
-def _probe_module():
-    spec = importlib.util.spec_from_file_location("pull_door_probe", PROBE)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses resolve their annotations through sys.modules
-    spec.loader.exec_module(module)
-    return module
+from tests.conftest import load_benchmark
 
 
 def _gap_behind_lever(standoff):
@@ -51,7 +39,7 @@ def test_handle_standoff_out_of_range_is_refused():
 
 
 def test_scripted_pull_opens_and_holds_the_door():
-    probe = _probe_module()
+    probe = load_benchmark("pull_door_probe")
     result = probe.PullProbe(probe.DoorParams()).run()
     assert result.unlocked_at is not None, result.phases
     assert 1.5 < result.hinge < 2.1, result.phases
@@ -84,9 +72,7 @@ class TestStallGeometry:
     """benchmarks/pull_door_stall.py's angle around the hinge agrees with the simulated pull door."""
 
     def test_a_point_on_the_panel_reads_the_door_angle(self):
-        spec = importlib.util.spec_from_file_location("pull_door_stall", PROBE.with_name("pull_door_stall.py"))
-        stall = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(stall)
+        stall = load_benchmark("pull_door_stall")
         cfg = load_task_config("pull_door")["env"]
         m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], handle_standoff=0.06)
         d = mujoco.MjData(m)

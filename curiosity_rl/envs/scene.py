@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import mujoco
+import numpy as np
 
 from curiosity_rl.envs import constants as C
 
@@ -53,6 +54,18 @@ def _set_handle_standoff(spec: mujoco.MjSpec, standoff: float) -> None:
     x = -(C.DOOR_HALF_THICKNESS + standoff - C.LEVER_OFFSET)
     handle.pos = [x, handle.pos[1], handle.pos[2]]
     spec.geom("handle_shaft").fromto = [standoff - C.LEVER_OFFSET, 0.0, 0.0, -C.LEVER_OFFSET, 0.0, 0.0]
+
+
+BIPED_QUAT = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])  # base x-axis up (biped pose)
+
+
+def weld_base_to_mocap(spec: mujoco.MjSpec, pos, quat=BIPED_QUAT, name: str = "anchor") -> None:
+    """Hold the robot's base by a weld to a mocap body at `pos`/`quat` (the scripted probes carry the base
+    this way, so that legs, hooks and objects can be tested apart from balancing)."""
+    spec.worldbody.add_body(name=name, mocap=True, pos=list(pos), quat=list(quat))
+    spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1=C.BASE_BODY, name2=name,
+                      objtype=mujoco.mjtObj.mjOBJ_BODY, solref=[0.02, 1.0],
+                      data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0])
 
 
 def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", handle_standoff: float | None = None,
