@@ -1,7 +1,7 @@
 """What a policy does and why its episodes end: `python -m curiosity_rl.diagnose --run <run dir>`.
 
-Runs one episode per env (as evaluate.py) with the run's stochastic-free policy, or a random one with
-`--task ... --random-policy`, and records per episode:
+Runs one episode per env (as evaluate.py) with the run's mean action (`--stochastic`: actions sampled as in
+training), or a random one with `--task ... --random-policy`, and records per episode:
   - how it ended: time-out, or each termination that fired on its last step (collision, base_low, ...);
   - for collisions, which robot body touched what: the contacts of that last step, each as
     <robot body> x <partner>, the partner being floor, wall, door, handle, table, bin, package, or the
@@ -213,6 +213,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--task", default=None, help="with --random-policy and no --run")
     parser.add_argument("--random-policy", action="store_true")
     parser.add_argument("--checkpoint", default=None)
+    parser.add_argument("--stochastic", action="store_true",
+                        help="sample actions from the policy's Gaussian, as in training (default: its mean)")
     parser.add_argument("--episodes", type=int, default=512, help="one per env")
     parser.add_argument("--contact-envs", type=int, default=32, help="envs whose contacts are read every step")
     parser.add_argument("--seed", type=int, default=12345)
@@ -223,7 +225,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.episodes < 1:
             raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
         env, policy, cfg = open_rollout(args.run, args.task, args.episodes, args.seed, args.checkpoint,
-                                        random=args.random_policy, overrides=list(args.set))
+                                        random=args.random_policy, overrides=list(args.set),
+                                        stochastic=args.stochastic)
     except (RunError, ValueError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

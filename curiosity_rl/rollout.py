@@ -100,10 +100,10 @@ class Policy:
             return self.rnd.get_intrinsic_reward(obs)
 
 
-def load_policy(env: LocoManipEnv, cfg: dict, checkpoint: Path) -> Policy:
-    """The checkpoint's deterministic policy (the actor's mean action) on the CPU."""
+def load_policy(env: LocoManipEnv, cfg: dict, checkpoint: Path, stochastic: bool = False) -> Policy:
+    """The checkpoint's policy on the CPU: the actor's mean action, or with `stochastic` an action sampled
+    from its Gaussian as in training (what the training curves' success rates measure)."""
     from rsl_rl.runners import OnPolicyRunner
-
 
     train_cfg = runner_cfg(cfg)
     train_cfg.pop("logger")
@@ -116,7 +116,11 @@ def load_policy(env: LocoManipEnv, cfg: dict, checkpoint: Path) -> Policy:
     rnd = runner.alg.rnd
     if rnd is not None:
         rnd.eval()
-    return Policy(runner.get_inference_policy("cpu"), rnd, checkpoint)
+    actor = runner.get_inference_policy("cpu")
+    if stochastic:
+        torch.manual_seed(int(cfg["env"]["seed"]))  # the rollout's seed fixes the sampled actions too
+    act = (lambda obs: actor(obs, stochastic_output=True)) if stochastic else actor
+    return Policy(act, rnd, checkpoint)
 
 
 def random_policy(num_envs: int, num_actions: int, seed: int = 0, std: float = 1.0) -> Policy:
@@ -126,9 +130,10 @@ def random_policy(num_envs: int, num_actions: int, seed: int = 0, std: float = 1
 
 
 def open_rollout(run: str | Path | None, task: str | None, num_envs: int, seed: int | None,
-                 checkpoint: str | None = None, random: bool = False,
-                 overrides: list[str] = ()) -> tuple[LocoManipEnv, Policy, dict]:
-    """Env, policy and config of a rollout: from a run directory, or from a task's YAML with a random policy."""
+                 checkpoint: str | None = None, random: bool = False, overrides: list[str] = (),
+                 stochastic: bool = False) -> tuple[LocoManipEnv, Policy, dict]:
+    """Env, policy and config of a rollout: from a run directory, or from a task's YAML with a random policy.
+    `stochastic` samples the trained policy's actions as in training instead of taking their mean."""
     if run is None:
         if task is None:
             raise RunError("give --run <run dir>, or --task with --random-policy")
@@ -148,5 +153,5 @@ def open_rollout(run: str | Path | None, task: str | None, num_envs: int, seed: 
     if random:
         policy = random_policy(env.num_envs, env.num_actions, seed=cfg["env"]["seed"])
     else:
-        policy = load_policy(env, cfg, ckpt)
+        policy = load_policy(env, cfg, ckpt, stochastic=stochastic)
     return env, policy, cfg

@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import numpy as np
+import torch
 import pytest
 
 from curiosity_rl import evaluate as E
@@ -170,3 +171,20 @@ class TestSweepsChangeTheScene:
 def test_wilson_interval(k, n, low, high):
     lo, hi = E.wilson_interval(k, n)
     assert lo == pytest.approx(low, abs=1e-4) and hi == pytest.approx(high, abs=1e-4)
+
+
+class TestStochasticRollout:
+    def test_sampled_actions_differ_from_the_mean_and_repeat_with_the_seed(self, door_run):
+        from curiosity_rl.rollout import open_rollout
+
+        def first_actions(stochastic, seed):
+            env, policy, _ = open_rollout(str(door_run), None, 4, seed, stochastic=stochastic)
+            obs, _ = env.get_observations(), None
+            return policy(obs)
+
+        mean = first_actions(False, 7)
+        sampled, again = first_actions(True, 7), first_actions(True, 7)
+        assert torch.equal(sampled, again)  # the rollout's seed fixes the samples
+        # the actor's initial std is 1: samples lie about one unit from the mean
+        assert 0.3 < float((sampled - mean).std()) < 3.0
+        assert not torch.equal(first_actions(True, 8), sampled)
