@@ -20,7 +20,8 @@ import mujoco
 import numpy as np
 
 from curiosity_rl.envs import constants as C
-from curiosity_rl.envs.scene import build_model
+from curiosity_rl.envs.door_env import DoorEnv
+from curiosity_rl.envs.scene import add_hooks, build_model
 
 
 def robot_body_pairs(model: mujoco.MjModel) -> list[tuple[str, str]]:
@@ -39,7 +40,7 @@ def robot_body_pairs(model: mujoco.MjModel) -> list[tuple[str, str]]:
 
 def touching_pairs(samples: int, margin: float, seed: int = 0) -> tuple[list[tuple[str, str]], dict]:
     """All candidate pairs of the hooked robot, and how often each came within `margin` in `samples` configs."""
-    model = build_model("door", hooks=True)  # hooks are geoms of the front wheel bodies: the superset
+    model = build_model(DoorEnv.scene_xml, edit=add_hooks)  # hooks are geoms of the front wheel bodies: the superset
     model.geom_margin[:] = margin
     data = mujoco.MjData(model)
     robot_geoms = np.flatnonzero(model.body_rootid[model.geom_bodyid] == model.body(C.BASE_BODY).id)

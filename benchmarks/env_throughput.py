@@ -26,6 +26,7 @@ from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import make
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.motor import MotorParams, configure_actuators
+from curiosity_rl.envs.door_env import DoorEnv
 from curiosity_rl.envs.scene import build_model
 
 TASK = "push_door"
@@ -66,7 +67,7 @@ class SingleMujocoEnv(gym.Env):
 
     def __init__(self):
         cfg = load_task_config(TASK)["env"]
-        self.model = build_model("door", sim=cfg["sim"])
+        self.model = build_model(DoorEnv.scene_xml, sim=cfg["sim"])
         configure_actuators(self.model, "native", MotorParams.from_config(cfg["control"], 12, 4), 12)
         self.data = mujoco.MjData(self.model)
         self.decimation = int(cfg["sim"]["decimation"])

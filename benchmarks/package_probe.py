@@ -54,6 +54,7 @@ import numpy as np
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.motor import MotorParams, configure_actuators
+from curiosity_rl.envs.package_env import PackageEnv
 from curiosity_rl.envs.scene import BIPED_QUAT, build_model, weld_base_to_mocap
 
 BASE_HEIGHT = 1.065  # m; the hind wheels touch the floor at 1.06
@@ -134,7 +135,7 @@ class PackageProbe:
         cfg = load_task_config("package")["env"]
         pcfg = cfg["task"]["package"]
         self.bin_height, self.near_bin_margin = float(pcfg["bin_height"]), float(pcfg["near_bin_margin"])
-        m = self.m = build_model("package", sim=cfg["sim"], edit=lambda spec: self._edit(spec, what_if))
+        m = self.m = build_model(PackageEnv.scene_xml, sim=cfg["sim"], edit=lambda spec: self._edit(spec, what_if))
         if what_if.impratio is not None:
             m.opt.impratio = what_if.impratio
         configure_actuators(m, cfg["control"]["actuator"],

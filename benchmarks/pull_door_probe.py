@@ -35,7 +35,8 @@ import numpy as np
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.motor import MotorParams, configure_actuators
-from curiosity_rl.envs.scene import BIPED_QUAT, build_model, weld_base_to_mocap
+from curiosity_rl.envs.registry import task_model
+from curiosity_rl.envs.scene import BIPED_QUAT, weld_base_to_mocap
 
 START_BASE = np.array([1.05, 0.50, 1.075])  # m; standing height is 1.07
 FOLDED = {"HFE": 1.6, "KFE": -2.0}  # front-leg fold that keeps wheels clear of door and wall
@@ -88,8 +89,7 @@ class PullProbe:
         def add_anchor(spec):
             weld_base_to_mocap(spec, START_BASE)
 
-        m = self.m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], edit=add_anchor,
-                                 handle_standoff=float(cfg["task"]["door"]["handle_standoff"]))
+        m = self.m = task_model("pull_door", edit=add_anchor)  # the env's pull-door model, base welded
         configure_actuators(m, cfg["control"]["actuator"],
                             MotorParams.from_config(cfg["control"], C.NUM_LEG_JOINTS, len(C.WHEEL_JOINTS)),
                             C.NUM_LEG_JOINTS)

@@ -1,7 +1,9 @@
 """YAML experiments: loading with `extends`, strict overlays and dotted `key=value` overrides.
 
 A task file names the file it extends; every file that overlays another may only set keys that already
-exist in it, so a misspelt key is an error that names the key and the file instead of a silent no-op.
+exist in it, so a misspelt key is an error that names the key and the file instead of a silent no-op. The
+one exception is the `extends` chain: there a file may add keys to the sections of TASK_EXTENSIBLE_SECTIONS,
+where a task declares its own settings (its `task` section, randomisation, reward weights and terminations).
 """
 
 from __future__ import annotations
@@ -29,8 +31,27 @@ def _read_yaml(path: Path) -> dict:
     return data
 
 
-def strict_merge(base: dict, overlay: dict, source: str, prefix: str = "") -> dict:
+# Sections in which a file of an `extends` chain may add keys: where a task file (door.yaml, package.yaml, ...)
+# declares the settings of its task beside the robot's of common.yaml. Overlays (--overlay, experiments/
+# ablations, rewards, profiles) and dotted overrides stay strict everywhere; the env checks what a task adds
+# to `randomization` and `rewards.weights` against the task's own keys.
+TASK_EXTENSIBLE_SECTIONS = (
+    "env.task",               # the task's own section, e.g. env.task.door
+    "env.randomization",      # the task's Table 3 entries
+    "env.rewards",            # parameters of the task's reward terms, e.g. dense_hinge_clip
+    "env.rewards.weights",    # the task's reward terms
+    "env.terminations",       # switches of the task's terminations, e.g. package_unsupported
+    "env.noise",              # noise keys of the task's observation terms
+)
+
+
+def strict_merge(base: dict, overlay: dict, source: str, prefix: str = "",
+                 open_sections: tuple[str, ...] = ()) -> dict:
     """Return a deep copy of `base` with `overlay` written over it.
+
+    Args:
+        open_sections: dotted sections in which `overlay` may add keys that `base` lacks (the `extends`
+            chain passes TASK_EXTENSIBLE_SECTIONS); everywhere else an unknown key is an error.
 
     Raises:
         ConfigError: if `overlay` names a key that `base` lacks, or replaces a section by a scalar.
@@ -39,12 +60,15 @@ def strict_merge(base: dict, overlay: dict, source: str, prefix: str = "") -> di
     for key, value in overlay.items():
         dotted = f"{prefix}{key}"
         if key not in merged:
+            if prefix[:-1] in open_sections:
+                merged[key] = copy.deepcopy(value)
+                continue
             known = ", ".join(sorted(map(str, merged))) or "(none)"
             raise ConfigError(f"{source}: unknown key '{dotted}'; keys accepted here: {known}")
         if isinstance(merged[key], dict):
             if not isinstance(value, dict):
                 raise ConfigError(f"{source}: '{dotted}' is a section, got {value!r}")
-            merged[key] = strict_merge(merged[key], value, source, dotted + ".")
+            merged[key] = strict_merge(merged[key], value, source, dotted + ".", open_sections)
         else:
             merged[key] = checked_value(merged[key], value, source, dotted)
     return merged
@@ -102,13 +126,14 @@ def _number(value: Any) -> bool:
 
 
 def load_file(path: str | Path) -> dict:
-    """Load one experiment file, resolving its `extends` chain (relative to the file)."""
+    """Load one experiment file, resolving its `extends` chain (relative to the file): each file may set the
+    keys of the file it extends, and add keys in TASK_EXTENSIBLE_SECTIONS."""
     path = Path(path)
     data = _read_yaml(path)
     parent = data.pop("extends", None)
     if parent is None:
         return data
-    return strict_merge(load_file(path.parent / parent), data, str(path))
+    return strict_merge(load_file(path.parent / parent), data, str(path), open_sections=TASK_EXTENSIBLE_SECTIONS)
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -155,17 +180,75 @@ LEGACY_VALUES: dict[tuple[str, ...], Any] = {
 }
 
 
+def _parent(cfg: dict, path: tuple[str, ...]) -> dict | None:
+    """The section that holds `path`'s last key, or None when a section on the way is missing."""
+    section = cfg
+    for key in path[:-1]:
+        section = section.get(key)
+        if not isinstance(section, dict):
+            return None
+    return section
+
+
 def fill_legacy_values(saved: dict) -> list[str]:
     """Insert LEGACY_VALUES into a saved run config that predates them; returns the dotted keys filled."""
     filled = []
     for path, value in LEGACY_VALUES.items():
-        section = saved
-        for key in path[:-1]:
-            if not isinstance(section.get(key), dict):
-                break
-            section = section[key]
-        else:
-            if path[-1] not in section:
-                section[path[-1]] = copy.deepcopy(value)
-                filled.append(".".join(path))
+        section = _parent(saved, path)
+        if section is not None and path[-1] not in section:
+            section[path[-1]] = copy.deepcopy(value)
+            filled.append(".".join(path))
     return filled
+
+
+# Settings that common.yaml held for every task until issue 13 moved them into the task that reads them
+# (door.yaml, package.yaml), with their common.yaml default then. A run saved before carries the other
+# task's too (a door run: env.task.package, randomization.package_mass, weights.package_delivered: 0.0).
+MOVED_TO_TASK_FILES: dict[tuple[str, ...], Any] = {
+    ("env", "task", "door"): {"opens": "push", "hooks": False, "success_range": [1.5, 2.1],
+                              "unlock_threshold": 0.45, "handle_standoff": 0.06},
+    ("env", "task", "package"): {"bin_height": 1.0, "near_bin_margin": 0.3},
+    ("env", "randomization", "package_mass"): [1.375, 1.0],
+    ("env", "randomization", "door_tau_const"): [[10.0, 0.0], [10.0, 0.0]],
+    ("env", "randomization", "door_stiffness"): [[0.0, 5.0], [0.0, 5.0]],
+    ("env", "randomization", "door_damping"): [[25.0, 1.0], [25.0, 1.0]],
+    ("env", "randomization", "handle_height"): [1.0, 0.0],
+    ("env", "randomization", "package_xy"): [0.0, 0.0],
+    ("env", "randomization", "bin_xy"): [0.0, 0.0],
+    ("env", "terminations", "package_unsupported"): True,
+    ("env", "rewards", "dense_hinge_clip"): 1.8,
+    **{("env", "rewards", "weights", term): 0.0 for term in (
+        "door_opened", "package_delivered", "table_contact_force", "package_velocity", "dense_wheel_handle",
+        "dense_handle_angle", "dense_hinge_angle", "dense_right_wheel_package", "dense_left_wheel_package",
+        "dense_package_bin")},
+}
+
+
+def _holds_default(value: Any, default: Any) -> bool:
+    """Whether a saved value is the old default; a saved section may lack keys added after it was saved."""
+    if isinstance(value, dict) and isinstance(default, dict):
+        return all(key in default and _holds_default(item, default[key]) for key, item in value.items())
+    return value == default
+
+
+def drop_moved_keys(saved: dict, defaults: dict, source: str) -> list[str]:
+    """Remove from a saved run config the MOVED_TO_TASK_FILES keys that its task's current `defaults` lack
+    (another task's settings); returns the dotted keys dropped.
+
+    Raises:
+        ConfigError: naming the key, when its saved value is not the old default: the run used a setting
+            that its task no longer has, so it cannot be rebuilt as it ran.
+    """
+    dropped = []
+    for path, old_default in MOVED_TO_TASK_FILES.items():
+        section, current = _parent(saved, path), _parent(defaults, path)
+        if section is None or path[-1] not in section or (current is not None and path[-1] in current):
+            continue
+        dotted = ".".join(path)
+        if not _holds_default(section[path[-1]], old_default):
+            raise ConfigError(f"{source}: '{dotted}' = {section[path[-1]]!r} is not a setting of this run's task "
+                              f"(it moved to another task's file; this run could only drop it at its old "
+                              f"default {old_default!r})")
+        del section[path[-1]]
+        dropped.append(dotted)
+    return dropped

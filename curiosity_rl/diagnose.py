@@ -10,7 +10,8 @@ training), or a random one with `--task ... --random-policy`, and records per ep
     unlocked, and the fraction of steps on which a hook (pull door) or a front wheel touched the door or
     the handle (on `--contact-envs` envs, sampled every step);
   - package: the largest displacement of the package, its final distance to the bin, the fraction of steps
-    with a front wheel on it.
+    with a front wheel on it;
+  - other tasks: how episodes ended and the collision contacts only.
 Writes <out>/episodes.csv (one row per episode), <out>/collisions.csv (contact pairs at collision
 terminations, counted), <out>/hinge.png (door tasks: histograms of the largest and final hinge angle) and
 prints a summary. Contacts are recomputed with mj_forward on the episode's last state, in Python, for the
@@ -98,7 +99,7 @@ class EpisodeRecorder:
         if self.task_kind == "door":
             self.max_hinge = np.maximum(self.max_hinge, state["q_hinge"])
             self.max_handle = np.maximum(self.max_handle, state["q_handle"])
-        else:
+        elif self.task_kind == "package":
             shift = np.linalg.norm(state["package_pos"][:, :2] - env.package_start, axis=1)
             self.max_package_shift = np.maximum(self.max_package_shift, shift)
         for sim in self.contact_envs[live[self.contact_envs]]:
@@ -123,7 +124,7 @@ class EpisodeRecorder:
             if self.task_kind == "door":
                 record |= {"max_hinge_rad": float(self.max_hinge[sim]), "final_hinge_rad": float(state["q_hinge"][sim]),
                            "max_handle_rad": float(self.max_handle[sim]), "unlocked": bool(env.unlocked[sim])}
-            else:
+            elif self.task_kind == "package":
                 record |= {"max_package_shift_m": float(self.max_package_shift[sim]),
                            "final_package_bin_m": float(state["package_bin_dist"][sim])}
             if sim in self.contact_envs:

@@ -6,8 +6,9 @@ An episode succeeds when the task's success condition holds at its end (time-out
 same rule as the training log's `Metrics/success_rate`; its time to success is the first moment the
 condition held. Rates come with a 95% Wilson score interval.
 
-Sweeps (`--ood`), each a list of levels (`--levels` overrides the defaults):
-  pose           the initial position and yaw ranges of Table 3 multiplied by 1, 2, 3, 4
+Sweeps (`--ood`), each a list of levels (`--levels` overrides the defaults); each task's env class names
+the sweeps it accepts (`ood_sweeps`, envs/ood.py):
+  pose           the initial position and yaw ranges of Table 3 multiplied by 1, 2, 3, 4 (every task)
   handle_height  the handle height drawn uniformly over a range of width 0 ... 0.4 m around 1.0 m (doors)
   package_bin    package and bin positions drawn uniformly over ranges of 0 ... 0.4 m in x and y (package)
 """
@@ -19,43 +20,18 @@ import csv
 import math
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from curiosity_rl.envs.ood import Sweep
+from curiosity_rl.envs.registry import REGISTRY, ood_sweeps, tasks_accepting
+
 Z_95 = 1.959964
 
 
-@dataclass
-class Sweep:
-    name: str
-    tasks: tuple[str, ...]
-    default_levels: tuple[float, ...]
-    xlabel: str
-
-    def overrides(self, cfg: dict, level: float) -> list[str]:
-        """Dotted config overrides of one level."""
-        rand = cfg["env"]["randomization"]
-        if self.name == "pose":
-            (xy_mean, xy_range), (yaw_mean, yaw_range) = rand["base_xy"], rand["base_yaw"]
-            return [f"env.randomization.base_xy=[{xy_mean}, {xy_range * level}]",
-                    f"env.randomization.base_yaw=[{yaw_mean}, {yaw_range * level}]"]
-        if self.name == "handle_height":
-            return [f"env.randomization.handle_height=[{rand['handle_height'][0]}, {level}]"]
-        if self.name == "package_bin":
-            return [f"env.randomization.package_xy=[0.0, {level}]", f"env.randomization.bin_xy=[0.0, {level}]"]
-        raise AssertionError(self.name)
-
-
-SWEEPS = {
-    "pose": Sweep("pose", ("push_door", "pull_door", "package"), (1.0, 2.0, 3.0, 4.0),
-                  "multiple of the training range of initial position and yaw"),
-    "handle_height": Sweep("handle_height", ("push_door", "pull_door"), (0.0, 0.1, 0.2, 0.3, 0.4),
-                           "handle height range (m), centred on 1.0 m"),
-    "package_bin": Sweep("package_bin", ("package",), (0.0, 0.1, 0.2, 0.3, 0.4),
-                         "package and bin position range (m), x and y"),
-}
+# The names of the sweeps some registered task accepts (each task's env class defines its own: envs/ood.py).
+SWEEP_NAMES = sorted({name for task in REGISTRY for name in ood_sweeps(task)})
 
 RESULT_COLUMNS = ("condition", "level", "episodes", "successes", "success_rate", "ci95_low", "ci95_high",
                   "mean_time_to_success_s")
@@ -179,9 +155,9 @@ def evaluate(args: argparse.Namespace) -> list[dict]:
             raise ValueError("--levels applies to an --ood sweep only")
         conditions = [("in_distribution", "-", [])]
     else:
-        sweep = SWEEPS[args.ood]
-        if task not in sweep.tasks:
-            raise RunError(f"--ood {args.ood} applies to {list(sweep.tasks)}, not to this run's task {task}")
+        sweep = ood_sweeps(task).get(args.ood)
+        if sweep is None:
+            raise RunError(f"--ood {args.ood} applies to {tasks_accepting(args.ood)}, not to this run's task {task}")
         levels = args.levels or list(sweep.default_levels)
         if any(level < 0 for level in levels):
             raise ValueError(f"--levels must be >= 0, got {levels}")
@@ -204,7 +180,7 @@ def evaluate(args: argparse.Namespace) -> list[dict]:
     write_csv(out / f"{name}.csv", rows, RESULT_COLUMNS)
     write_csv(out / f"{name}_episodes.csv", episode_rows, list(episode_rows[0]))
     if args.ood is not None:
-        plot_sweep(out / f"{name}.png", SWEEPS[args.ood], rows, f"{task}, {label}")
+        plot_sweep(out / f"{name}.png", sweep, rows, f"{task}, {label}")
     print(f"{task}, {label}, seed {args.seed}")
     print(format_table(rows))
     print(f"written: {out / (name + '.csv')}" + (f", {out / (name + '.png')}" if args.ood else ""))
@@ -219,7 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--episodes", type=int, default=1000, help="episodes per condition (one per env)")
     parser.add_argument("--num-envs", type=int, default=1000, help="envs stepped at once (at most --episodes)")
     parser.add_argument("--seed", type=int, default=12345, help="seed of the evaluation's randomisation")
-    parser.add_argument("--ood", default=None, choices=sorted(SWEEPS), help="an out-of-distribution sweep")
+    parser.add_argument("--ood", default=None, choices=SWEEP_NAMES, help="an out-of-distribution sweep")
     parser.add_argument("--levels", type=float, nargs="+", default=None, help="the sweep's levels")
     parser.add_argument("--out", default=None, help="output directory (default: <run>/eval)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

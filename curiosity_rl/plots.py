@@ -16,8 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from curiosity_rl.csv_logging import METRICS_FILE, read_metrics
+from curiosity_rl.envs.registry import task_reward_terms
 
-TASK_REWARD_COLUMNS = ("Episode_Reward/door_opened", "Episode_Reward/package_delivered")
+# A run's task reward: the first of the registered tasks' task-group reward terms its metrics hold.
+TASK_REWARD_COLUMNS = tuple(f"Episode_Reward/{name}" for name in task_reward_terms())
 PANELS = (
     ("task reward (1/s)", TASK_REWARD_COLUMNS),
     ("intrinsic reward (episode sum)", ("Rnd/mean_intrinsic_reward",)),

@@ -5,7 +5,7 @@ Writes, into the directory (or --out):
   fig5.png   task and intrinsic reward over training, mean and std over successful runs (Fig. 5; each run
              smoothed over 10 iterations first)
   fig8.png   success rate mean and std of the successful runs (Fig. 8)
-  report.md  the table, beside the paper's reported numbers
+  report.md  the table, beside the paper's reported numbers (each task's env class holds them: paper_results)
 
 A run's final success rate is the mean of `Metrics/success_rate` over its last --window iterations; it
 counts as successful when that exceeds --threshold (25%, the paper's 4.1). Standard deviations are over
@@ -27,25 +27,17 @@ import yaml
 
 from curiosity_rl.csv_logging import read_metrics
 from curiosity_rl.run_dir import CONFIG_FILE, METRICS_FILE
-from curiosity_rl.envs.rewards import REWARD_TERMS
+from curiosity_rl.envs.registry import REGISTRY, paper_result, task_reward_terms
 
 SUCCESS = "Metrics/success_rate"
 INTRINSIC = "Rnd/mean_intrinsic_reward"
 SMOOTH = 10  # iterations of trailing mean in fig5's curves
-TASK_TERMS = tuple(f"Episode_Reward/{name}" for name, term in REWARD_TERMS.items() if term.group == "task")
 
-# What the paper reports (4.1, A.3.1, Figs. 4 and 8), per task and formulation family.
-PAPER = {
-    ("push_door", "curiosity"): "best policy 99%",
-    ("pull_door", "curiosity"): "best policy 92%",
-    ("package", "curiosity"): "best policy 99%",
-    ("push_door", "dense"): "91% average",
-    ("pull_door", "dense"): "not learned",
-    ("package", "dense"): "not learned",
-    ("push_door", "sparse"): "not learned (stands still)",
-    ("pull_door", "sparse"): "not learned (stands still)",
-    ("package", "sparse"): "not learned (stands still)",
-}
+
+def task_reward_columns(task: str) -> tuple[str, ...]:
+    """The metrics columns of a task's task-group reward terms; of every task's for a run whose task is not
+    registered (a directory without its config, named after its task)."""
+    return tuple(f"Episode_Reward/{name}" for name in task_reward_terms(task if task in REGISTRY else None))
 
 
 @dataclass
@@ -98,7 +90,7 @@ def load_run(run_dir: Path) -> Run | None:
         from curiosity_rl.rollout import task_of
 
         task = task_of(yaml.safe_load(cfg_path.read_text()))
-    task_cols = [c for c in TASK_TERMS if c in rows[0]]
+    task_cols = [c for c in task_reward_columns(task) if c in rows[0]]
     task_reward = np.full(len(rows), np.nan)
     if task_cols:
         stack = np.array([_column(rows, c) for c in task_cols])
@@ -142,7 +134,7 @@ def summarise(runs: list[Run], threshold: float, window: int) -> list[dict]:
             "success_mean_all": float(np.nanmean(finals)) if np.isfinite(finals).any() else float("nan"),
             "best": float(np.nanmax(finals)) if np.isfinite(finals).any() else float("nan"),
             "iterations": int(max(r.iteration.max() for r in members)) + 1,
-            "paper": PAPER.get((task, formulation.split("_")[0]), ""),
+            "paper": paper_result(task, formulation.split("_")[0]),
         })
     return rows
 

@@ -18,7 +18,7 @@ import torch
 import yaml
 from tensordict import TensorDict
 
-from curiosity_rl.config import apply_overrides, fill_legacy_values, load_task_config, strict_merge
+from curiosity_rl.config import apply_overrides, drop_moved_keys, fill_legacy_values, load_task_config, strict_merge
 from curiosity_rl.run_dir import CONFIG_FILE, checkpoints, latest_checkpoint, runner_cfg
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.base_env import LocoManipEnv
@@ -40,7 +40,8 @@ def task_of(cfg: dict) -> str:
 
 def load_run_config(run_dir: str | Path) -> dict:
     """The resolved config a training run saved, on top of the task's current defaults (so that a run from
-    before a config key existed still loads; every key it saved wins)."""
+    before a config key existed still loads; every key it saved wins). A run saved while common.yaml held
+    every task's settings loses those of other tasks (config.drop_moved_keys)."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RunError(f"run directory {run_dir} does not exist (expected a directory made by "
@@ -49,8 +50,9 @@ def load_run_config(run_dir: str | Path) -> dict:
     if not path.is_file():
         raise RunError(f"{run_dir} is not a training run: it has no {CONFIG_FILE}")
     saved = yaml.safe_load(path.read_text())
+    defaults = load_task_config(REGISTRY[task_of(saved)].config)
+    drop_moved_keys(saved, defaults, str(path))  # another task's settings, saved before issue 13
     fill_legacy_values(saved)
-    defaults = load_task_config(REGISTRY[task_of(saved)][1])
     return strict_merge(defaults, saved, str(path))
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import yaml
 
-from curiosity_rl.config import ConfigError, fill_legacy_values
+from curiosity_rl.config import ConfigError, drop_moved_keys, fill_legacy_values
 from curiosity_rl.csv_logging import METRICS_FILE
 
 CONFIG_FILE = "config.yaml"
@@ -115,6 +115,10 @@ def check_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
     if not saved_path.exists():
         raise FileNotFoundError(f"--resume: no run to resume in {run_dir} (no {CONFIG_FILE})")
     saved = yaml.safe_load(saved_path.read_text())
+    dropped = drop_moved_keys(saved, cfg, str(saved_path))
+    if dropped:
+        print(f"note: {run_dir} predates issue 13 and carries other tasks' settings at their defaults, "
+              f"dropped: {dropped}")
     legacy = fill_legacy_values(saved)
     added = _fill_missing_keys(saved, cfg)
     if added:

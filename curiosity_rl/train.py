@@ -17,22 +17,27 @@ from pathlib import Path
 import torch
 
 from curiosity_rl import run_dir as R
-from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError, load_task_config
+from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError
 from curiosity_rl.csv_logging import CsvLogWriter, ProgressLogger
 from curiosity_rl.envs import REGISTRY, make
+from curiosity_rl.envs.registry import load_config
 
 REWARDS = ("curiosity", "sparse", "dense")
 PROFILES = ("cpu", "gpu")
 
 
 def reward_overlays(task: str, reward: str) -> list[Path]:
-    """Overlay files of a reward formulation for a task."""
+    """Overlay files of a reward formulation for a task: the dense baseline of a task kind is
+    experiments/rewards/dense_<env.task.kind>.yaml, which a task without one lacks."""
     if reward == "curiosity":
         return []
     if reward == "sparse":
         return [EXPERIMENTS_DIR / "rewards" / "sparse.yaml"]
-    kind = load_task_config(task)["env"]["task"]["kind"]
-    return [EXPERIMENTS_DIR / "rewards" / f"dense_{kind}.yaml"]
+    kind = load_config(task)["env"]["task"]["kind"]
+    dense = EXPERIMENTS_DIR / "rewards" / f"dense_{kind}.yaml"
+    if not dense.is_file():
+        raise ConfigError(f"--reward dense: the {task} task (kind {kind!r}) has no dense baseline {dense}")
+    return [dense]
 
 
 def resolve_config(args: argparse.Namespace) -> dict:
@@ -48,7 +53,7 @@ def resolve_config(args: argparse.Namespace) -> dict:
     for flag, key in (("num_envs", "env.num_envs"), ("seed", "env.seed"), ("max_iterations", "run.max_iterations")):
         if getattr(args, flag) is not None:
             overrides.append(f"{key}={getattr(args, flag)}")
-    return load_task_config(args.task, overlays=overlays, overrides=overrides + list(args.set))
+    return load_config(args.task, overlays=overlays, overrides=overrides + list(args.set))
 
 
 def train(args: argparse.Namespace) -> Path:

@@ -1,5 +1,7 @@
-# Shared experiment settings. Task files (push_door.yaml, pull_door.yaml, package.yaml) extend this file
-# and may only set keys that exist here. Paper references: ../shared/paper.txt, Tables 1-3 and A.1.
+# The robot's and the learning's settings, shared by every task. Task files extend this file (push_door.yaml
+# and pull_door.yaml through door.yaml, package.yaml directly) and may only set keys that exist here, except
+# in the sections marked "open for tasks" (config.TASK_EXTENSIBLE_SECTIONS), where a task file adds its own
+# settings. Paper references: ../shared/paper.txt, Tables 1-3 and A.1.
 env:
   num_envs: 1024
   seed: 0
@@ -77,21 +79,15 @@ env:
       RH_HAA: 0.0
       RH_HFE: 1.5708
       RH_KFE: 0.0
-  randomization:                 # Table 3: [mean, range]; each value is drawn from U(mean - range/2, mean + range/2)
+  randomization:                 # Table 3: [mean, range]; each value is drawn from U(mean - range/2, mean + range/2).
+                                 # Open for tasks: the task file adds its objects' entries
     friction: [0.75, 0.75]
     base_xy: [0.0, 0.6]          # m, x and y independently
     base_yaw: [0.0, 1.0]         # rad
     joint_deviation: [0.0, 1.0]  # rad, added to every joint's default position (clipped to its range)
     added_base_mass: [0.0, 10.0] # kg
-    package_mass: [1.375, 1.0]   # kg
-    door_tau_const: [[10.0, 0.0], [10.0, 0.0]]   # [hinge, handle] mean, range; N m
-    door_stiffness: [[0.0, 5.0], [0.0, 5.0]]     # N m / rad
-    door_damping: [[25.0, 1.0], [25.0, 1.0]]     # N m s / rad
-    handle_height: [1.0, 0.0]    # m; not randomised in training (A.3.3), widened by the OOD sweep
-    package_xy: [0.0, 0.0]       # m, offset of the package on the table, x and y independently (its centre
-                                 # is kept over the table top); not randomised in training (A.3.3)
-    bin_xy: [0.0, 0.0]           # m, offset of the bin, x and y independently (kept clear of the table)
-  noise:                         # uniform noise U(-scale, scale) on the policy observations (A.1, [15])
+  noise:                         # uniform noise U(-scale, scale) on the policy observations (A.1, [15]);
+                                 # open for tasks: noise keys of a task's own observation terms
     enabled: true
     lin_vel: 0.1
     ang_vel: 0.2
@@ -100,41 +96,30 @@ env:
     joint_vel: 1.5
     hooks: 0.01
     action: 0.0
-    object_pos: 0.02             # handle / package / table / bin positions, m
+    object_pos: 0.02             # m, task points seen by the camera (observations.camera_point): handle,
+                                 # package, table, bin
   observations:
     fov_enabled: true            # A.1 "Field of View Simulation" (disabled for the package task, A.2)
     fov_half_angle_deg: 35.0     # cone half-angle around the camera axis
     distance_clip: 2.0           # m, clip of the distances in the curiosity state (3.3, 3.4)
-  task:
+  task:                          # open for tasks: the task file adds its own section (door.yaml: env.task.door)
     name: ""                     # the REGISTRY name of the task (set by each task file; recorded in every run)
-    kind: door                   # door | package
-    door:
-      opens: push                # push | pull
-      hooks: false
-      success_range: [1.5, 2.1]  # rad, eq. (2)
-      unlock_threshold: 0.45     # rad of handle press that unlatches the door
-      handle_standoff: 0.06      # m, door face to the lever's axis (0.035 until issue 11: no room for a hook)
-    package:
-      bin_height: 1.0            # m above the bin floor that still counts as "above the bin" (eq. 3)
-      near_bin_margin: 0.3       # m around the bin where the package may leave table and wheels
+    kind: ""                     # the env class's task_kind (door.yaml: door, package.yaml: package)
   terminations:
     base_height_min: 0.25        # m, base centre
     collision: true              # contacts below end an episode (A.1 "robot in collision")
     collision_parts: [base, hip, thigh, shank]   # parts whose contact with the world (door, wall, floor,
                                  # table, package) ends it; wheels and hooks never do
     self_collision: true         # contact between two robot parts (crossed legs, shank on base) ends it
-    package_unsupported: true
-  rewards:
+                                 # (open for tasks: switches of the task's own terminations)
+  rewards:                       # open for tasks: parameters of the task's reward terms
     standing_fraction_upright_deg: 30.0   # logged metric: base x-axis within this angle of vertical
     standing_fraction_height: 0.8         # and base centre above this height
-    dense_distance_scale: 0.5    # m, kernel 1 - tanh(d / scale) of the dense distance terms
-    dense_hinge_clip: 1.8        # rad, clip of the dense hinge-angle term
+    dense_distance_scale: 0.5    # m, kernel 1 - tanh(d / scale) of the tasks' dense distance terms
     only_positive: false         # clip each step's total task + standing + shaping reward at 0 (legged_gym's
                                  # only_positive_rewards, the pipeline of [15]); the intrinsic reward is not clipped
     weights:                     # Table 1; 0 disables a term. Penalty formulas carry their own minus sign.
-      door_opened: 0.0
-      package_delivered: 0.0
-      height: 0.5
+      height: 0.5                # Open for tasks: the task file adds its terms (the env's reward_terms)
       upright: 0.5
       straight_shoulders: 0.5
       straight_knees: 0.25
@@ -143,14 +128,6 @@ env:
       joint_vel: 2.5e-4
       action_rate: 1.0e-2
       part_contact: 0.0          # not in the paper: per robot part touching the world that does not terminate
-      table_contact_force: 0.0
-      package_velocity: 0.0
-      dense_wheel_handle: 0.0    # A.3.1 dense baseline (door)
-      dense_handle_angle: 0.0
-      dense_hinge_angle: 0.0
-      dense_right_wheel_package: 0.0   # A.3.1 dense baseline (package)
-      dense_left_wheel_package: 0.0
-      dense_package_bin: 0.0
 
 # RND (paper 2.1, 3.3, 4.1 "RND Evaluation"): target 1 hidden layer of 5, predictor 2 of 5, 1 output;
 # curiosity-state normalisation on, reward normalisation off. rsl_rl multiplies the weight by step_dt.

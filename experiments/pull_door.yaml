@@ -1,9 +1,8 @@
 # Pull door: opens towards the robot, which carries hooks on its front wheels (paper 4.1, footnote 2).
-extends: common.yaml
+extends: door.yaml
 env:
   task:
     name: pull_door
-    kind: door
     door:
       opens: pull
       hooks: true

@@ -2,7 +2,10 @@
 
 import pytest
 
-from curiosity_rl.config import ConfigError, apply_overrides, load_file, load_task_config, strict_merge
+import yaml
+
+from curiosity_rl.config import (EXPERIMENTS_DIR, MOVED_TO_TASK_FILES, ConfigError, apply_overrides, drop_moved_keys,
+                                 load_file, load_task_config, strict_merge)
 from curiosity_rl.envs import make
 
 
@@ -38,6 +41,50 @@ class TestFiles:
         overlay.write_text("env:\n  noise:\n    enabled: false\n")
         assert load_task_config("push_door", overlays=[overlay])["env"]["noise"]["enabled"] is False
 
+    def test_task_file_adds_keys_only_in_sections_open_for_tasks(self, tmp_path):
+        (tmp_path / "base.yaml").write_text("env:\n  task:\n    name: ''\n  randomization:\n    friction: [1, 0]\n"
+                                            "  sim:\n    timestep: 0.01\n")
+        (tmp_path / "task.yaml").write_text("extends: base.yaml\nenv:\n  task:\n    name: t\n    lid: {open: true}\n"
+                                            "  randomization:\n    lid_mass: [1, 0]\n")
+        cfg = load_file(tmp_path / "task.yaml")
+        assert cfg["env"]["task"] == {"name": "t", "lid": {"open": True}}
+        assert cfg["env"]["randomization"]["lid_mass"] == [1, 0]
+        (tmp_path / "typo.yaml").write_text("extends: base.yaml\nenv:\n  sim:\n    timestpe: 0.02\n")
+        with pytest.raises(ConfigError, match=r"typo.yaml: unknown key 'env.sim.timestpe'"):
+            load_file(tmp_path / "typo.yaml")
+        # Inside a section the task added, the files extending it are strict again.
+        (tmp_path / "child.yaml").write_text("extends: task.yaml\nenv:\n  task:\n    lid:\n      opne: false\n")
+        with pytest.raises(ConfigError, match=r"unknown key 'env.task.lid.opne'"):
+            load_file(tmp_path / "child.yaml")
+
+    def test_overlays_and_overrides_stay_strict_in_open_sections(self, tmp_path):
+        overlay = tmp_path / "overlay.yaml"
+        overlay.write_text("env:\n  randomization:\n    handle_hieght: [1.0, 0.1]\n")
+        with pytest.raises(ConfigError, match="unknown key 'env.randomization.handle_hieght'"):
+            load_task_config("push_door", overlays=[overlay])
+        with pytest.raises(ConfigError, match="unknown key 'env.task.package'"):
+            load_task_config("push_door", overrides=["env.task.package={bin_height: 1.0}"])
+
+    def test_each_task_has_only_its_own_settings(self):
+        door, package = load_task_config("push_door")["env"], load_task_config("package")["env"]
+        assert "package" not in door["task"] and "package_mass" not in door["randomization"]
+        assert "door" not in package["task"] and "door_opened" not in package["rewards"]["weights"]
+        assert door["randomization"]["handle_height"] == [1.0, 0.0] and package["terminations"]["package_unsupported"]
+
+    @pytest.mark.parametrize("overlay", sorted(str(p.relative_to(EXPERIMENTS_DIR)) for folder in
+                                               ("ablations", "rewards", "profiles")
+                                               for p in (EXPERIMENTS_DIR / folder).glob("*.yaml")))
+    def test_every_overlay_applies_to_its_tasks_and_only_those(self, overlay):
+        door_only = ("ablations/handle_35mm.yaml", "ablations/oracle_hinge_guidance.yaml", "rewards/dense_door.yaml")
+        meant_for = (["push_door", "pull_door"] if overlay in door_only
+                     else ["package"] if overlay == "rewards/dense_package.yaml" else ["push_door", "pull_door", "package"])
+        for task in ("push_door", "pull_door", "package"):
+            if task in meant_for:
+                load_task_config(task, overlays=[overlay])
+            else:
+                with pytest.raises(ConfigError, match=f"{overlay}: unknown key"):
+                    load_task_config(task, overlays=[overlay])
+
     def test_missing_file(self):
         with pytest.raises(ConfigError, match="config file not found"):
             load_task_config("push_door", overlays=["does_not_exist.yaml"])
@@ -64,7 +111,7 @@ class TestOverrides:
     def test_invalid_enum_values(self):
         with pytest.raises(ValueError, match="sim.solver must be one of"):
             make("push_door", 2, overrides=["env.sim.solver=fast"])
-        with pytest.raises(ValueError, match="door_opens must be 'push' or 'pull'"):
+        with pytest.raises(ValueError, match="task.door.opens must be 'push' or 'pull'"):
             make("push_door", 2, overrides=["env.task.door.opens=slide"])
 
 
@@ -118,3 +165,69 @@ class TestTaskName:
     def test_make_refuses_another_tasks_config(self):
         with pytest.raises(ValueError, match="the config is the 'pull_door' task's"):
             make("push_door", cfg=load_task_config("pull_door"))
+
+
+class TestMovedKeys:
+    """Runs saved while common.yaml held every task's settings carry the other task's; they are dropped at
+    their old default and refused otherwise."""
+
+    def _saved(self, task: str) -> dict:
+        """A config as a run saved it before issue 13: the task's plus the other task's old defaults."""
+        cfg = load_task_config(task)
+        for path, value in MOVED_TO_TASK_FILES.items():
+            section = cfg
+            for key in path[:-1]:
+                section = section[key]
+            section.setdefault(path[-1], value)
+        return cfg
+
+    @pytest.mark.parametrize("task", ["push_door", "package"])
+    def test_other_tasks_defaults_are_dropped_and_reported(self, task):
+        saved, defaults = self._saved(task), load_task_config(task)
+        dropped = drop_moved_keys(saved, defaults, "config.yaml")
+        assert saved == defaults
+        expected = "env.task.package" if task == "push_door" else "env.task.door"
+        assert expected in dropped and len(dropped) == sum(
+            1 for path in MOVED_TO_TASK_FILES if ".".join(path) not in _dotted_keys(defaults))
+
+    def test_a_section_saved_before_a_key_existed_is_still_a_default(self):
+        saved = self._saved("package")
+        del saved["env"]["task"]["door"]["handle_standoff"]  # runs from before issue 11
+        drop_moved_keys(saved, load_task_config("package"), "config.yaml")
+        assert "door" not in saved["env"]["task"]
+
+    @pytest.mark.parametrize("key, value", [("package_mass", [2.0, 1.0]), ("package_xy", [0.0, 0.2])])
+    def test_a_setting_that_was_used_is_refused(self, key, value):
+        saved = self._saved("push_door")
+        saved["env"]["randomization"][key] = value
+        with pytest.raises(ConfigError, match=f"config.yaml: 'env.randomization.{key}' = .* is not a setting of "
+                                              f"this run's task"):
+            drop_moved_keys(saved, load_task_config("push_door"), "config.yaml")
+
+    def test_a_nonzero_weight_of_another_tasks_term_is_refused(self):
+        saved = self._saved("pull_door")
+        saved["env"]["rewards"]["weights"]["package_velocity"] = 0.01
+        with pytest.raises(ConfigError, match="'env.rewards.weights.package_velocity' = 0.01"):
+            drop_moved_keys(saved, load_task_config("pull_door"), "config.yaml")
+
+    def test_resume_of_a_run_saved_before_drops_them_too(self, tmp_path, capsys):
+        from curiosity_rl.run_dir import check_run_dir
+
+        (tmp_path / "config.yaml").write_text(yaml.safe_dump(self._saved("push_door")))
+        assert check_run_dir(tmp_path, load_task_config("push_door"), resume=True) is None
+        assert "dropped: ['env.task.package'" in capsys.readouterr().out
+
+    def test_saved_runs_load_with_the_other_tasks_keys_dropped(self, tmp_path):
+        from curiosity_rl.rollout import load_run_config
+
+        (tmp_path / "config.yaml").write_text(yaml.safe_dump(self._saved("package")))
+        assert load_run_config(tmp_path) == load_task_config("package")
+
+
+def _dotted_keys(cfg: dict, prefix: str = "") -> set[str]:
+    keys = set()
+    for key, value in cfg.items():
+        keys.add(prefix + key)
+        if isinstance(value, dict):
+            keys |= _dotted_keys(value, f"{prefix}{key}.")
+    return keys

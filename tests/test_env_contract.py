@@ -1,4 +1,7 @@
-"""Every registered task honours rsl_rl's VecEnv contract and gymnasium's spaces."""
+"""Every registered task honours rsl_rl's VecEnv contract and gymnasium's spaces (a new task is checked
+here as soon as it has its registry line; tests/test_example_task.py reuses TestContract)."""
+
+import re
 
 import pytest
 import torch
@@ -6,8 +9,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from curiosity_rl.envs import REGISTRY, make
-
-EXPECTED_POLICY_DIM = {"push_door": 63, "pull_door": 63, "package": 66}
+from curiosity_rl.envs.observations import ROBOT_OBS_DIM
 
 
 @pytest.fixture(params=sorted(REGISTRY))
@@ -16,6 +18,15 @@ def task(request):
 
 
 class TestContract:
+    # (policy observation, curiosity state) widths: Table 2 and the 5-dimensional curiosity states of 3.3 and
+    # 3.4 for the paper's tasks; other tasks are held to what their observation terms declare.
+    EXPECTED_DIMS = {"push_door": (63, 5), "pull_door": (63, 5), "package": (66, 5)}
+
+    def expected_dims(self, task, env) -> tuple[int, int | None]:
+        if task in self.EXPECTED_DIMS:
+            return self.EXPECTED_DIMS[task]
+        return ROBOT_OBS_DIM + sum(t.width for t in env.obs_terms if t.group == "policy"), None
+
     def test_attributes(self, task):
         env = make(task, 4, seed=0)
         assert isinstance(env, VecEnv)
@@ -29,9 +40,10 @@ class TestContract:
     def test_observation_groups_and_shapes(self, task):
         env = make(task, 4, seed=0)
         obs = env.get_observations()
+        policy_dim, rnd_dim = self.expected_dims(task, env)
         assert isinstance(obs, TensorDict)
-        assert obs["policy"].shape == (4, EXPECTED_POLICY_DIM[task])
-        assert obs["rnd_state"].shape == (4, 5)
+        assert obs["policy"].shape == (4, policy_dim)
+        assert obs["rnd_state"].shape[0] == 4 and obs["rnd_state"].shape[1] == (rnd_dim or obs["rnd_state"].shape[1])
         assert obs["critic"].shape[1] > obs["policy"].shape[1]
         for key, space in env.single_observation_space.spaces.items():
             assert space.shape == (obs[key].shape[1],)
@@ -64,11 +76,11 @@ class TestContract:
         }
         runner = OnPolicyRunner(env, train_cfg, log_dir=None, device="cpu")
         runner.learn(num_learning_iterations=1)
-        # RND ran on the 5-dimensional curiosity state and produced finite intrinsic rewards.
-        assert runner.alg.rnd.num_states == 5
+        # RND ran on the task's curiosity state and produced finite intrinsic rewards.
+        assert runner.alg.rnd.num_states == env.get_observations()["rnd_state"].shape[1]
         assert torch.isfinite(runner.alg.intrinsic_rewards).all()
 
 
 def test_unknown_task_lists_known_tasks():
-    with pytest.raises(ValueError, match="known tasks: \\['package', 'pull_door', 'push_door'\\]"):
+    with pytest.raises(ValueError, match=re.escape(f"known tasks: {sorted(REGISTRY)}")):
         make("open_window", 4)

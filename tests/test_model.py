@@ -6,14 +6,13 @@ import torch
 
 from curiosity_rl.envs import constants as C
 from tests.conftest import quadruped_env
-from curiosity_rl.envs.scene import build_model
+from curiosity_rl.envs.registry import task_model
 
 
 class TestRobotModel:
-    @pytest.mark.parametrize("scene,hooks,opens", [("door", False, "push"), ("door", True, "pull"),
-                                                   ("package", False, "push")])
-    def test_compiles_with_16_actuators_and_mass_in_range(self, scene, hooks, opens):
-        m = build_model(scene, hooks=hooks, door_opens=opens)
+    @pytest.mark.parametrize("task", ["push_door", "pull_door", "package", "reach_target"])
+    def test_compiles_with_16_actuators_and_mass_in_range(self, task):
+        m = task_model(task)
         assert m.nu == 16
         robot_mass = m.body_subtreemass[m.body(C.BASE_BODY).id]
         assert 55.0 <= robot_mass <= 65.0
@@ -21,7 +20,7 @@ class TestRobotModel:
             assert m.joint(j).id >= 0
 
     def test_leg_dimensions_and_limits(self):
-        m = build_model("door")
+        m = task_model("push_door")
         for leg in C.LEGS:
             assert m.body(f"{leg}_SHANK").pos[2] == pytest.approx(-0.3)
             assert m.body(f"{leg}_WHEEL").pos[2] == pytest.approx(-0.3)
@@ -30,7 +29,7 @@ class TestRobotModel:
         assert m.joint("RF_HAA").range == pytest.approx([-0.49, 0.72])
 
     def test_hooks_only_on_the_hook_variant(self):
-        with_hooks, without = build_model("door", hooks=True), build_model("door")
+        with_hooks, without = task_model("pull_door"), task_model("push_door")
         names = [with_hooks.geom(i).name for i in range(with_hooks.ngeom)]
         for leg in C.FRONT_LEGS:
             for g in C.hook_geoms(leg):
@@ -39,7 +38,7 @@ class TestRobotModel:
         assert without.ngeom == with_hooks.ngeom - 4
 
     def test_pull_door_hinge_swings_towards_robot(self):
-        push, pull = build_model("door", door_opens="push"), build_model("door", door_opens="pull")
+        push, pull = task_model("push_door"), task_model("pull_door")
         assert push.joint(C.DOOR_HINGE).axis[2] == -1.0 and pull.joint(C.DOOR_HINGE).axis[2] == 1.0
 
 

@@ -21,11 +21,16 @@ BASE_TOL = 0.005  # m
 JOINT_TOL = 0.01  # rad
 HINGE_TOL = 0.005  # rad
 PACKAGE_TOL = 0.005  # m
-# Every Table 3 range at zero, so that both physics start from and see the same scene (means of Table 3).
+# Every Table 3 range at zero, so that both physics start from and see the same scene (means of Table 3):
+# the robot's entries and each task kind's.
 NO_RANDOMIZATION = {
     "friction": [0.75, 0.0], "base_xy": [0.0, 0.0], "base_yaw": [0.0, 0.0], "joint_deviation": [0.0, 0.0],
-    "added_base_mass": [0.0, 0.0], "package_mass": [1.375, 0.0], "door_tau_const": [[10.0, 0.0], [0.0, 0.0]],
-    "door_stiffness": [[0.0, 5.0], [0.0, 0.0]], "door_damping": [[25.0, 1.0], [0.0, 0.0]],
+    "added_base_mass": [0.0, 0.0],
+}
+NO_TASK_RANDOMIZATION = {
+    "door": {"door_tau_const": [[10.0, 0.0], [0.0, 0.0]], "door_stiffness": [[0.0, 5.0], [0.0, 0.0]],
+             "door_damping": [[25.0, 1.0], [0.0, 0.0]]},
+    "package": {"package_mass": [1.375, 0.0]},
 }
 
 
@@ -33,7 +38,8 @@ def quiet_env(task: str, overlays=(), num_envs: int = 2):
     """Robots on four wheels holding the quadruped stance by PD (zero action), nothing randomised."""
     cfg = load_task_config(task, overlays=list(overlays))
     quadruped = cfg["env"]["spawn"]["quadruped_joint_pos"]
-    return make(task, num_envs, seed=0, cfg=cfg, noise={"enabled": False}, randomization=NO_RANDOMIZATION,
+    randomization = {**NO_RANDOMIZATION, **NO_TASK_RANDOMIZATION[cfg["env"]["task"]["kind"]]}
+    return make(task, num_envs, seed=0, cfg=cfg, noise={"enabled": False}, randomization=randomization,
                 spawn={"biped_fraction": 0.0}, control={"default_joint_pos": quadruped})
 
 

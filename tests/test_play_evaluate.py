@@ -14,6 +14,7 @@ from curiosity_rl import play as P
 from curiosity_rl import train as T
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import make
+from curiosity_rl.envs.registry import ood_sweeps
 from tests.test_train import TINY
 
 SMALL_VIDEO = ["--width", "96", "--height", "64"]
@@ -141,7 +142,7 @@ class TestSweepsChangeTheScene:
 
     def _params(self, task, sweep, level, n=32):
         cfg = load_task_config(task)
-        env = make(task, n, cfg=None, overrides=E.SWEEPS[sweep].overrides(cfg, level))
+        env = make(task, n, cfg=None, overrides=ood_sweeps(task)[sweep].overrides(cfg, level))
         return env.episode_parameters()
 
     def test_pose_multiplies_the_training_ranges(self):

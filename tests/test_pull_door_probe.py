@@ -7,14 +7,17 @@ import pytest
 
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.door_env import DoorEnv
+from curiosity_rl.envs.registry import task_model
 from curiosity_rl.envs.scene import build_model
 
 from tests.conftest import load_benchmark
 
 
 def _gap_behind_lever(standoff):
-    cfg = load_task_config("pull_door")["env"]
-    m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], handle_standoff=standoff)
+    """Gap and lever x of the pull door with the lever `standoff` off the face (None: door.xml's own)."""
+    m = (build_model(DoorEnv.scene_xml) if standoff is None
+         else task_model("pull_door", overrides=[f"env.task.door.handle_standoff={standoff}"]))
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
     lever, panel = m.geom("handle_lever"), m.geom("door_panel")
@@ -35,7 +38,7 @@ def test_lever_leaves_room_for_the_hook():
 
 def test_handle_standoff_out_of_range_is_refused():
     with pytest.raises(ValueError, match="handle_standoff"):
-        build_model("door", handle_standoff=0.01)
+        task_model("push_door", overrides=["env.task.door.handle_standoff=0.01"])
 
 
 def test_scripted_pull_opens_and_holds_the_door():
@@ -73,8 +76,7 @@ class TestStallGeometry:
 
     def test_a_point_on_the_panel_reads_the_door_angle(self):
         stall = load_benchmark("pull_door_stall")
-        cfg = load_task_config("pull_door")["env"]
-        m = build_model("door", hooks=True, door_opens="pull", sim=cfg["sim"], handle_standoff=0.06)
+        m = task_model("pull_door", overrides=["env.task.door.handle_standoff=0.06"])
         d = mujoco.MjData(m)
         hinge_q = m.jnt_qposadr[m.joint(C.DOOR_HINGE).id]
         marker = m.site(C.HANDLE_MARKER_SITE).id

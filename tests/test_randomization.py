@@ -76,6 +76,19 @@ class TestHelpers:
         with pytest.raises(ValueError, match="randomization.base_yaw"):
             make("push_door", 2, randomization={"base_yaw": [0.0, -1.0]})
 
+    def test_env_holds_the_section_to_the_robots_and_its_tasks_entries(self):
+        """What a task file adds to the open `randomization` section is checked against the task's keys."""
+        from curiosity_rl.config import load_task_config
+
+        cfg = load_task_config("package")
+        cfg["env"]["randomization"]["handle_height"] = [1.0, 0.0]  # a door entry
+        del cfg["env"]["randomization"]["bin_xy"]
+        with pytest.raises(ValueError, match=r"randomization of the package task: unknown entries \['handle_height'\], "
+                                             r"missing entries \['bin_xy'\]; its entries are \[.*'package_mass'"):
+            make("package", 2, cfg=cfg)
+        with pytest.raises(ValueError, match=r"randomization.door_damping: mean and range must have shape \(2,\)"):
+            make("push_door", 2, randomization={"door_damping": [[25.0], [1.0]]})  # the hinge only
+
 
 class TestBipedSpawn:
     def test_biped_spawn_stands_on_hind_wheels(self):

@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 import torch
 
+from curiosity_rl.envs import door_env as D
+from curiosity_rl.envs import package_env as P
 from curiosity_rl.envs import rewards as R
 
 PARAMS = {"success_range": (1.5, 2.1), "dense_distance_scale": 0.5, "dense_hinge_clip": 1.8}
@@ -12,7 +14,7 @@ PARAMS = {"success_range": (1.5, 2.1), "dense_distance_scale": 0.5, "dense_hinge
 class TestTerms:
     def test_door_opened_window(self):
         s = {"q_hinge": np.array([1.4, 1.5, 1.6, 2.09, 2.1, 2.5])}
-        assert R.door_opened(s, PARAMS).tolist() == [0, 0, 1, 1, 0, 0]
+        assert D.door_opened(s, PARAMS).tolist() == [0, 0, 1, 1, 0, 0]
 
     def test_upright(self):
         s = {"base_x_up": np.array([1.0, 0.0, -1.0, np.cos(np.pi / 3)])}
@@ -33,27 +35,35 @@ class TestTerms:
         assert R.joint_acc(s, PARAMS).tolist() == [-5.0]
         assert R.joint_vel(s, PARAMS).tolist() == [-4.0]
         assert R.action_rate(s, PARAMS).tolist() == [-5.0]
-        assert R.table_contact_force(s, PARAMS).tolist() == [-100.0]
-        assert R.package_velocity(s, PARAMS).tolist() == [-3.0]
+        assert P.table_contact_force(s, PARAMS).tolist() == [-100.0]
+        assert P.package_velocity(s, PARAMS).tolist() == [-3.0]
 
     def test_dense_terms(self):
         s = {"wheel_handle_dist": np.array([0.0, 0.5]), "q_handle": np.array([0.3, 0.0]),
              "q_hinge": np.array([2.5, 1.0]), "right_wheel_package_dist": np.array([0.25]),
              "left_wheel_package_dist": np.array([1.0]), "package_bin_dist": np.array([0.0])}
-        assert R.dense_wheel_handle(s, PARAMS) == pytest.approx([1.0, 1.0 - np.tanh(1.0)])
-        assert R.dense_handle_angle(s, PARAMS).tolist() == [0.3, 0.0]
-        assert R.dense_hinge_angle(s, PARAMS).tolist() == [1.8, 1.0]
-        assert R.dense_right_wheel_package(s, PARAMS) == pytest.approx([1.0 - np.tanh(0.5)])
-        assert R.dense_left_wheel_package(s, PARAMS) == pytest.approx([1.0 - np.tanh(2.0)])
-        assert R.dense_package_bin(s, PARAMS).tolist() == [1.0]
+        assert D.dense_wheel_handle(s, PARAMS) == pytest.approx([1.0, 1.0 - np.tanh(1.0)])
+        assert D.dense_handle_angle(s, PARAMS).tolist() == [0.3, 0.0]
+        assert D.dense_hinge_angle(s, PARAMS).tolist() == [1.8, 1.0]
+        assert P.dense_right_wheel_package(s, PARAMS) == pytest.approx([1.0 - np.tanh(0.5)])
+        assert P.dense_left_wheel_package(s, PARAMS) == pytest.approx([1.0 - np.tanh(2.0)])
+        assert P.dense_package_bin(s, PARAMS).tolist() == [1.0]
 
     def test_package_delivered(self):
-        assert R.package_delivered({"package_in_bin": np.array([True, False])}, PARAMS).tolist() == [1.0, 0.0]
+        assert P.package_delivered({"package_in_bin": np.array([True, False])}, PARAMS).tolist() == [1.0, 0.0]
+
+
+DOOR_TERMS = R.reward_table(D.DoorEnv.reward_terms)
+
+
+def _weights(**nonzero) -> dict:
+    """Every door term at weight 0 but the given ones."""
+    return {name: nonzero.get(name, 0.0) for name in DOOR_TERMS}
 
 
 class TestManager:
     def test_weights_and_dt_applied_once_and_episode_sums(self):
-        mgr = R.RewardManager({"height": 0.5, "joint_vel": 2.0, "upright": 0.0}, "door", PARAMS, dt=0.02, num_envs=2)
+        mgr = R.RewardManager(_weights(height=0.5, joint_vel=2.0), DOOR_TERMS, PARAMS, dt=0.02, num_envs=2)
         s = {"base_height": np.array([1.0, 0.5]), "joint_vel": np.array([[1.0], [0.0]])}
         total = mgr.compute(s)
         assert total == pytest.approx([0.02 * (0.5 * 1.0 - 2.0 * 1.0), 0.02 * 0.25])
@@ -64,20 +74,41 @@ class TestManager:
         assert mgr.episode_sums["height"][0] == 0.0 and mgr.episode_sums["height"][1] > 0
 
     def test_group_scale(self):
-        mgr = R.RewardManager({"height": 1.0, "door_opened": 1.0}, "door", PARAMS, dt=1.0, num_envs=1)
+        mgr = R.RewardManager(_weights(height=1.0, door_opened=1.0), DOOR_TERMS, PARAMS, dt=1.0, num_envs=1)
         mgr.set_group_scale("standing", 0.1)
         s = {"base_height": np.array([1.0]), "q_hinge": np.array([1.8])}
         assert mgr.compute(s) == pytest.approx([1.1])
         with pytest.raises(ValueError, match="known groups"):
             mgr.set_group_scale("nonsense", 1.0)
 
-    def test_unknown_term_is_an_error(self):
-        with pytest.raises(ValueError, match="unknown reward terms \\['hieght'\\]"):
-            R.RewardManager({"hieght": 1.0}, "door", PARAMS, 0.02, 1)
+    def test_unknown_term_is_an_error_listing_the_tasks_terms(self):
+        with pytest.raises(ValueError, match="unknown reward terms \\['hieght'\\]; known terms of the push_door "
+                                             "task: \\[.*'door_opened'.*'height'"):
+            R.RewardManager({**_weights(), "hieght": 1.0}, DOOR_TERMS, PARAMS, 0.02, 1, task="push_door")
 
     def test_term_of_other_task_is_an_error(self):
-        with pytest.raises(ValueError, match="does not apply to the 'door' task"):
-            R.RewardManager({"package_delivered": 1.0}, "door", PARAMS, 0.02, 1)
+        with pytest.raises(ValueError, match="unknown reward terms \\['package_delivered'\\]"):
+            R.RewardManager({**_weights(), "package_delivered": 1.0}, DOOR_TERMS, PARAMS, 0.02, 1)
+
+    def test_a_term_without_weight_is_an_error(self):
+        weights = _weights()
+        del weights["dense_hinge_angle"]
+        with pytest.raises(ValueError, match="without a weight in rewards.weights: \\['dense_hinge_angle'\\]"):
+            R.RewardManager(weights, DOOR_TERMS, PARAMS, 0.02, 1)
+
+    def test_terms_sum_in_group_order_whatever_the_yaml_order(self):
+        """The robot's terms and the task's join by group, the robot's first within a group: the order of
+        the sum (and so its float rounding) does not depend on where a YAML file writes the weights."""
+        table = R.reward_table(P.PackageEnv.reward_terms)
+        assert list(table)[:2] == ["package_delivered", "height"]
+        shaping = [name for name, term in table.items() if term.group == "shaping"]
+        assert shaping[-3:] == ["part_contact", "table_contact_force", "package_velocity"]
+        weights = {name: 1.0 for name in reversed(list(table))}
+        assert list(R.RewardManager(weights, table, PARAMS, 0.02, 1).active) == list(table)
+
+    def test_task_terms_may_not_shadow_the_robots(self):
+        with pytest.raises(ValueError, match="clash with the robot's terms"):
+            R.reward_table({"height": R.RewardTerm(R.height, "task")})
 
 
 class TestEnvRewards:

@@ -7,6 +7,7 @@ import pytest
 
 from curiosity_rl.config import load_task_config
 from curiosity_rl.envs import make
+from curiosity_rl.envs.door_env import DoorEnv
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import BACKENDS, make_simulation
 
@@ -14,7 +15,7 @@ from curiosity_rl.envs.sim import BACKENDS, make_simulation
 def _sim(num_envs=3, **sim_overrides):
     cfg = load_task_config("push_door")["env"]["sim"]
     cfg.update(nthread=1, **sim_overrides)
-    return make_simulation(build_model("door", sim=cfg), num_envs, cfg)
+    return make_simulation(build_model(DoorEnv.scene_xml, sim=cfg), num_envs, cfg)
 
 
 def test_unknown_backend_names_the_accepted_ones():

@@ -19,6 +19,7 @@ mjw = pytest.importorskip("mujoco_warp", reason='the warp backend needs mujoco_w
 
 from curiosity_rl.config import load_task_config  # noqa: E402
 from curiosity_rl.envs import make  # noqa: E402
+from curiosity_rl.envs.door_env import DoorEnv  # noqa: E402
 from curiosity_rl.envs.scene import build_model  # noqa: E402
 from curiosity_rl.envs.sim import make_simulation  # noqa: E402
 from curiosity_rl.envs.sim.warp import WarpCapacityError, WarpSimulation  # noqa: E402
@@ -32,7 +33,7 @@ PARITY_STEPS = 50
 def model_and_cfg():
     cfg = load_task_config("push_door")["env"]["sim"]
     cfg.update(nthread=1)
-    return build_model("door", sim=cfg), cfg
+    return build_model(DoorEnv.scene_xml, sim=cfg), cfg
 
 
 def _pair(model_and_cfg, num_envs=4, **warp_overrides):

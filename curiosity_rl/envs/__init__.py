@@ -1,4 +1,5 @@
-"""Vectorised MuJoCo envs of the paper's tasks: push door, pull door, package."""
+"""Vectorised MuJoCo envs of the paper's tasks (push door, pull door, package) and of the example task;
+`make(task)` builds one by its registry name (registry.py)."""
 
 from curiosity_rl.envs.base_env import LocoManipEnv
 from curiosity_rl.envs.door_env import DoorEnv

@@ -1,8 +1,10 @@
-"""The vectorised wheeled-legged robot env, shared by the door and package tasks.
+"""The vectorised wheeled-legged robot env, shared by every task (door, package, the example tasks).
 
 All envs live in one simulation of the `envs/sim` seam (`mujoco.batch` on a C thread pool by default);
-everything in the step and reset paths works on whole (num_envs, ...) arrays. Task subclasses add their scene objects, observations, curiosity state,
-success condition and terminations through the `_task_*` hooks.
+everything in the step and reset paths works on whole (num_envs, ...) arrays. A task is a subclass that
+declares, as class attributes, its scene MJCF (`scene_xml`), observation terms, reward terms, randomisation
+keys, OOD sweeps and the paper's results, and adds its scene edits, curiosity state, success condition and
+terminations through `edit_scene` and the `_task_*` hooks (docs/env.md "Adding a task").
 
 Timing: joint, base and package states come from qpos/qvel (current). Other kinematic quantities (site
 and body positions of the door, wheels) and contact sensors are MuJoCo's values of the last physics
@@ -13,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import time
+from pathlib import Path
 
 import gymnasium as gym
 import mujoco
@@ -25,8 +28,9 @@ from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.math_utils import quat_mul, quat_to_mat, yaw_quat
 from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
 from curiosity_rl.envs.observations import ROBOT_OBS_TERMS, Frames, ObsTerm, in_fov, noise_scale_vector
-from curiosity_rl.envs.randomization import check_mean_range, uniform_mean_range
-from curiosity_rl.envs.rewards import REWARD_GROUPS, RewardManager, schedule_scale
+from curiosity_rl.envs.ood import POSE_SWEEP, Sweep
+from curiosity_rl.envs.randomization import ROBOT_RANDOMIZATION, check_randomization, uniform_mean_range
+from curiosity_rl.envs.rewards import REWARD_GROUPS, RewardManager, RewardTerm, reward_table, schedule_scale
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import make_simulation
 
@@ -39,9 +43,19 @@ class LocoManipEnv(VecEnv):
         device: torch device of the returned tensors (the simulation runs on the CPU).
     """
 
-    task_kind: str = ""
+    task_kind: str = ""  # what the config's env.task.kind must say
+    scene_xml: Path | None = None  # the task's scene MJCF (resources/scenes), which includes the robot's
     # The task's observation terms (task points, then privileged critic terms), after ROBOT_OBS_TERMS.
     obs_terms: tuple[ObsTerm, ...] = ()
+    # The task's reward terms, beside rewards.ROBOT_REWARD_TERMS; its YAML gives each a weight.
+    reward_terms: dict[str, RewardTerm] = {}
+    # The task's env.randomization entries, beside randomization.ROBOT_RANDOMIZATION: name -> vector length
+    # (None for a scalar [mean, range]).
+    randomization_keys: dict[str, int | None] = {}
+    # The out-of-distribution sweeps (evaluate.py --ood) the task accepts.
+    ood_sweeps: dict[str, Sweep] = {"pose": POSE_SWEEP}
+    # What the paper reports per task name and reward formulation family (report.py's table).
+    paper_results: dict[str, dict[str, str]] = {}
 
     def __init__(self, cfg: dict, device: str | torch.device = "cpu"):
         self.cfg = copy.deepcopy(cfg)
@@ -56,14 +70,14 @@ class LocoManipEnv(VecEnv):
             raise ValueError(f"num_envs must be >= 1, got {self.num_envs}")
         self.num_actions = C.NUM_ACTIONS
         self.rng = np.random.default_rng(int(ecfg["seed"]))
-        self._validate_randomization(ecfg["randomization"])
+        self.task_name = ecfg["task"]["name"] or type(self).__name__  # for error messages
+        check_randomization(ecfg["randomization"], {**ROBOT_RANDOMIZATION, **self.randomization_keys}, self.task_name)
 
         sim = ecfg["sim"]
         self.decimation = int(sim["decimation"])
         if self.decimation < 1:
             raise ValueError(f"sim.decimation must be >= 1, got {self.decimation}")
-        self.model = build_model(self.task_kind, sim=sim, self_contact_sensors=self._scope_is_narrowed(ecfg),
-                                 **self._task_model_kwargs())
+        self.model = self.compile_model(ecfg)
         self.step_dt = self.model.opt.timestep * self.decimation
         self.max_episode_length = int(round(ecfg["episode_length_s"] / self.step_dt))
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
@@ -88,7 +102,8 @@ class LocoManipEnv(VecEnv):
         self.only_positive_rewards = bool(rcfg["only_positive"])
         params = {k: v for k, v in rcfg.items() if k not in ("weights", "only_positive")}
         params.update(self._task_reward_params())
-        self.rewards = RewardManager(rcfg["weights"], self.task_kind, params, self.step_dt, self.num_envs)
+        self.rewards = RewardManager(rcfg["weights"], reward_table(self.reward_terms), params, self.step_dt,
+                                     self.num_envs, task=self.task_name)
         self._setup_schedule()
         self._standing_cos = np.cos(np.deg2rad(float(rcfg["standing_fraction_upright_deg"])))
         self._standing_height = float(rcfg["standing_fraction_height"])
@@ -112,13 +127,25 @@ class LocoManipEnv(VecEnv):
         })
 
     # ------------------------------------------------------------------ set-up
-    @staticmethod
-    def _validate_randomization(rand: dict) -> None:
-        for name in ("friction", "base_xy", "base_yaw", "joint_deviation", "added_base_mass", "package_mass",
-                     "handle_height", "package_xy", "bin_xy"):
-            check_mean_range(name, rand[name])
-        for name in ("door_tau_const", "door_stiffness", "door_damping"):
-            check_mean_range(name, rand[name], vector_len=2)
+    @classmethod
+    def compile_model(cls, env_cfg: dict, edit=None) -> mujoco.MjModel:
+        """The task's model as its env builds it from a config's `env` section: the scene MJCF, the task's
+        scene edits, the sensors its collision scope needs and the `sim` options; `edit` (a function of the
+        MjSpec) runs last, for probes that add to the scene."""
+        if cls.scene_xml is None:
+            raise TypeError(f"{cls.__name__} names no scene_xml (its scene MJCF in resources/scenes)")
+
+        def edit_spec(spec: mujoco.MjSpec) -> None:
+            cls.edit_scene(spec, env_cfg["task"])
+            if edit is not None:
+                edit(spec)
+
+        return build_model(cls.scene_xml, sim=env_cfg["sim"], self_contact_sensors=cls._scope_is_narrowed(env_cfg),
+                           edit=edit_spec)
+
+    @classmethod
+    def edit_scene(cls, spec: mujoco.MjSpec, task_cfg: dict) -> None:
+        """The task's edits of its scene spec before compiling, from the config's `env.task` section."""
 
     def _setup_schedule(self) -> None:
         """The reward schedule (top-level `schedule` section) counts learning iterations in policy steps."""
@@ -185,7 +212,7 @@ class LocoManipEnv(VecEnv):
         sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
         self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
         self._setup_collision_scope(self.env_cfg["terminations"])
-        # The model carries the self-contact sensors exactly when the scope needs them (build_model above).
+        # The model carries the self-contact sensors exactly when the scope needs them (compile_model).
         self.self_contact_sensor_adr = (np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
                                         if C.self_contact_sensor(C.BASE_BODY) in sensor_adr else None)
         self._sensor_adr = sensor_adr
@@ -520,9 +547,6 @@ class LocoManipEnv(VecEnv):
         return {}
 
     # ------------------------------------------------------------------ task hooks
-    def _task_model_kwargs(self) -> dict:
-        return {}
-
     def _task_setup(self) -> None:
         pass
 

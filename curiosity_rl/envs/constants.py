@@ -1,4 +1,5 @@
-"""Names and paths of the robot and the scenes: the one place that spells MJCF names."""
+"""Names and paths of the robot and the paper's scenes: the one place that spells their MJCF names (an
+example task keeps its few names in its own module)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from pathlib import Path
 
 RESOURCES = Path(__file__).resolve().parents[2] / "resources"
 ROBOT_XML = RESOURCES / "robots" / "wheeled_quadruped.xml"
-SCENE_XML = {"door": RESOURCES / "scenes" / "door.xml", "package": RESOURCES / "scenes" / "package.xml"}
+SCENES_DIR = RESOURCES / "scenes"  # each task's env class names its scene MJCF here (`scene_xml`)
 
 LEGS = ("LF", "RF", "LH", "RH")
 FRONT_LEGS = ("LF", "RF")

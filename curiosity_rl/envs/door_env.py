@@ -5,21 +5,77 @@ The door is latched (an equality constraint holds the hinge at 0) until the hand
 eq. (4), tau = tau_const + k q + d q_dot, opposing opening: k and d as MuJoCo joint stiffness (spring
 reference 0) and damping, evaluated implicitly at every substep, and tau_const as a constant applied
 generalised force.
+
+The door's settings are experiments/door.yaml's (push_door.yaml and pull_door.yaml extend it); this module
+holds the rest of the task: scene edits, observation and reward terms, randomisation, OOD sweep.
 """
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.base_env import LocoManipEnv
 from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
+from curiosity_rl.envs.ood import Sweep
 from curiosity_rl.envs.randomization import uniform_mean_range
+from curiosity_rl.envs.rewards import Params, RewardTerm, State, distance_kernel
+from curiosity_rl.envs.scene import add_hooks
 
 
 AJAR_RAD = 0.5  # hinge angle past which `Metrics/door_ajar` counts a door as opened, short of success
 
 
+# ---------------------------------------------------------------- scene
+def set_hinge_direction(spec: mujoco.MjSpec, opens: str) -> None:
+    """door.xml is a push door (opens away from the robot); a pull door's positive hinge angle swings the
+    free edge towards the robot (-x)."""
+    if opens not in ("push", "pull"):
+        raise ValueError(f"task.door.opens must be 'push' or 'pull', got {opens!r}")
+    if opens == "pull":
+        spec.joint(C.DOOR_HINGE).axis = [0.0, 0.0, 1.0]
+
+
+def set_handle_standoff(spec: mujoco.MjSpec, standoff: float) -> None:
+    """Place the lever `standoff` m off the door face; the shaft spans the distance (door.xml's layout:
+    face at x = -DOOR_HALF_THICKNESS of the door frame, lever C.LEVER_OFFSET in front of the handle frame)."""
+    if not 2 * C.LEVER_RADIUS <= standoff <= 0.2:
+        raise ValueError(f"task.door.handle_standoff must lie in [{2 * C.LEVER_RADIUS}, 0.2] m, got {standoff}")
+    handle = spec.body(C.DOOR_HANDLE_BODY)
+    x = -(C.DOOR_HALF_THICKNESS + standoff - C.LEVER_OFFSET)
+    handle.pos = [x, handle.pos[1], handle.pos[2]]
+    spec.geom("handle_shaft").fromto = [standoff - C.LEVER_OFFSET, 0.0, 0.0, -C.LEVER_OFFSET, 0.0, 0.0]
+
+
+# ---------------------------------------------------------------- reward terms (Table 1, A.3.1)
+def door_opened(s: State, p: Params) -> np.ndarray:
+    lo, hi = p["success_range"]
+    return ((s["q_hinge"] > lo) & (s["q_hinge"] < hi)).astype(float)
+
+
+def dense_wheel_handle(s: State, p: Params) -> np.ndarray:
+    return distance_kernel(s["wheel_handle_dist"], p["dense_distance_scale"])
+
+
+def dense_handle_angle(s: State, p: Params) -> np.ndarray:
+    return s["q_handle"]
+
+
+def dense_hinge_angle(s: State, p: Params) -> np.ndarray:
+    return np.clip(s["q_hinge"], 0.0, p["dense_hinge_clip"])
+
+
+# ---------------------------------------------------------------- OOD sweep (Fig. 9)
+def _handle_height_overrides(cfg: dict, level: float) -> list[str]:
+    return [f"env.randomization.handle_height=[{cfg['env']['randomization']['handle_height'][0]}, {level}]"]
+
+
+HANDLE_HEIGHT_SWEEP = Sweep(_handle_height_overrides, (0.0, 0.1, 0.2, 0.3, 0.4),
+                            "handle height range (m), centred on 1.0 m")
+
+
+# ---------------------------------------------------------------- observation terms (Table 2)
 def _base_height(env, f: Frames) -> np.ndarray:
     return f.base_pos[:, 2:3]
 
@@ -44,6 +100,7 @@ class DoorEnv(LocoManipEnv):
     """Open a door: +1 per second while 1.5 < q_hinge < 2.1 (eq. 2)."""
 
     task_kind = "door"
+    scene_xml = C.SCENES_DIR / "door.xml"
     obs_terms = (
         # Table 2's door observations: the handle marker (FOV-masked, A.2) and its initial position, which
         # the robot keeps by localisation and is never masked.
@@ -56,11 +113,28 @@ class DoorEnv(LocoManipEnv):
         ObsTerm("door_unlocked", _unlocked, 1, group="critic"),
         ObsTerm("handle_visible", _handle_visible, 1, group="critic"),
     )
+    reward_terms = {
+        "door_opened": RewardTerm(door_opened, "task"),
+        "dense_wheel_handle": RewardTerm(dense_wheel_handle, "dense"),
+        "dense_handle_angle": RewardTerm(dense_handle_angle, "dense"),
+        "dense_hinge_angle": RewardTerm(dense_hinge_angle, "dense"),
+    }
+    randomization_keys = {"door_tau_const": 2, "door_stiffness": 2, "door_damping": 2,  # [hinge, handle]
+                          "handle_height": None}
+    ood_sweeps = {**LocoManipEnv.ood_sweeps, "handle_height": HANDLE_HEIGHT_SWEEP}
+    # The paper's 4.1, A.3.1, Figs. 4 and 8.
+    paper_results = {
+        "push_door": {"curiosity": "best policy 99%", "dense": "91% average", "sparse": "not learned (stands still)"},
+        "pull_door": {"curiosity": "best policy 92%", "dense": "not learned", "sparse": "not learned (stands still)"},
+    }
 
-    def _task_model_kwargs(self) -> dict:
-        door = self.env_cfg["task"]["door"]
-        return {"hooks": bool(door["hooks"]), "door_opens": door["opens"],
-                "handle_standoff": float(door["handle_standoff"])}
+    @classmethod
+    def edit_scene(cls, spec: mujoco.MjSpec, task_cfg: dict) -> None:
+        door = task_cfg["door"]
+        if door["hooks"]:
+            add_hooks(spec)
+        set_hinge_direction(spec, door["opens"])
+        set_handle_standoff(spec, float(door["handle_standoff"]))
 
     def _task_setup(self) -> None:
         m = self.model

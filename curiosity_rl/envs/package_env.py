@@ -1,5 +1,9 @@
 """Package task (paper 3.4): move the package from the table into the bin; +1 per second while the
-package is in or above the bin (eq. 3)."""
+package is in or above the bin (eq. 3).
+
+The package's settings are experiments/package.yaml's; this module holds the rest of the task: observation
+and reward terms, randomisation, terminations, OOD sweep.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +12,46 @@ import numpy as np
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.base_env import LocoManipEnv
 from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
+from curiosity_rl.envs.ood import Sweep
 from curiosity_rl.envs.randomization import uniform_mean_range
+from curiosity_rl.envs.rewards import Params, RewardTerm, State, distance_kernel, squared_norm
 
 
+# ---------------------------------------------------------------- reward terms (Table 1, A.3.1)
+def package_delivered(s: State, p: Params) -> np.ndarray:
+    return s["package_in_bin"].astype(float)
+
+
+def table_contact_force(s: State, p: Params) -> np.ndarray:
+    return -squared_norm(s["table_force"])
+
+
+def package_velocity(s: State, p: Params) -> np.ndarray:
+    return -squared_norm(s["package_vel"])
+
+
+def dense_right_wheel_package(s: State, p: Params) -> np.ndarray:
+    return distance_kernel(s["right_wheel_package_dist"], p["dense_distance_scale"])
+
+
+def dense_left_wheel_package(s: State, p: Params) -> np.ndarray:
+    return distance_kernel(s["left_wheel_package_dist"], p["dense_distance_scale"])
+
+
+def dense_package_bin(s: State, p: Params) -> np.ndarray:
+    return distance_kernel(s["package_bin_dist"], p["dense_distance_scale"])
+
+
+# ---------------------------------------------------------------- OOD sweep (Fig. 9)
+def _package_bin_overrides(cfg: dict, level: float) -> list[str]:
+    return [f"env.randomization.package_xy=[0.0, {level}]", f"env.randomization.bin_xy=[0.0, {level}]"]
+
+
+PACKAGE_BIN_SWEEP = Sweep(_package_bin_overrides, (0.0, 0.1, 0.2, 0.3, 0.4),
+                          "package and bin position range (m), x and y")
+
+
+# ---------------------------------------------------------------- observation terms (Table 2)
 def _base_height(env, f: Frames) -> np.ndarray:
     return f.base_pos[:, 2:3]
 
@@ -27,6 +68,7 @@ class PackageEnv(LocoManipEnv):
     """Grab, move and drop a package into a bin."""
 
     task_kind = "package"
+    scene_xml = C.SCENES_DIR / "package.xml"
     obs_terms = (
         # Table 2's package observations; FOV-masked only if observations.fov_enabled (off in the paper, A.2).
         camera_point("package", lambda env: env.qpos[:, env.package_qadr: env.package_qadr + 3], fov=True),
@@ -37,6 +79,19 @@ class PackageEnv(LocoManipEnv):
         ObsTerm("package_vel", _package_vel, 3, group="critic"),
         ObsTerm("support_contacts", _support_contacts, 3, group="critic"),
     )
+    reward_terms = {
+        "package_delivered": RewardTerm(package_delivered, "task"),
+        "table_contact_force": RewardTerm(table_contact_force, "shaping"),
+        "package_velocity": RewardTerm(package_velocity, "shaping"),
+        "dense_right_wheel_package": RewardTerm(dense_right_wheel_package, "dense"),
+        "dense_left_wheel_package": RewardTerm(dense_left_wheel_package, "dense"),
+        "dense_package_bin": RewardTerm(dense_package_bin, "dense"),
+    }
+    randomization_keys = {"package_mass": None, "package_xy": None, "bin_xy": None}  # xy: x and y alike
+    ood_sweeps = {**LocoManipEnv.ood_sweeps, "package_bin": PACKAGE_BIN_SWEEP}
+    # The paper's 4.1, A.3.1, Figs. 4 and 8.
+    paper_results = {"package": {"curiosity": "best policy 99%", "dense": "not learned",
+                                 "sparse": "not learned (stands still)"}}
 
     def _task_setup(self) -> None:
         m = self.model

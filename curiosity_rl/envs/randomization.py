@@ -1,8 +1,17 @@
-"""Domain randomisation of Table 3: every property is drawn from U(mean - range/2, mean + range/2)."""
+"""Domain randomisation of Table 3: every property is drawn from U(mean - range/2, mean + range/2).
+
+The robot's entries of `env.randomization` are ROBOT_RANDOMIZATION; a task adds its own (its env class's
+`randomization_keys`), and `check_randomization` holds the section to exactly those.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+
+# The robot's Table 3 entries, shared by every task: name -> vector length (None: a scalar [mean, range]).
+ROBOT_RANDOMIZATION: dict[str, int | None] = {
+    "friction": None, "base_xy": None, "base_yaw": None, "joint_deviation": None, "added_base_mass": None,
+}
 
 
 def uniform_mean_range(rng: np.random.Generator, mean_range, size) -> np.ndarray:
@@ -36,3 +45,14 @@ def check_mean_range(name: str, value, vector_len: int | None = None) -> None:
         raise ValueError(f"randomization.{name}: mean and range must have shape {expected}, got {value!r}")
     if np.any(width < 0):
         raise ValueError(f"randomization.{name}: range must be >= 0, got {value!r}")
+
+
+def check_randomization(rand: dict, keys: dict[str, int | None], task: str) -> None:
+    """Check a task's `env.randomization` section: exactly `keys` (name -> vector length or None), each a
+    well-formed [mean, range]."""
+    unknown, missing = sorted(set(rand) - set(keys)), sorted(set(keys) - set(rand))
+    if unknown or missing:
+        raise ValueError(f"randomization of the {task} task: unknown entries {unknown}, missing entries "
+                         f"{missing}; its entries are {sorted(keys)}")
+    for name, vector_len in keys.items():
+        check_mean_range(name, rand[name], vector_len=vector_len)

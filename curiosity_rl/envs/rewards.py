@@ -1,7 +1,10 @@
 """Table 1 as a term table: each term is a pure function of the batched step state.
 
-A term returns one value per env, (N,). `RewardManager` multiplies it by its YAML weight and by the
-policy step dt (the one place where dt scaling happens), sums the terms, and keeps per-term episode sums.
+A term returns one value per env, (N,). This module holds the robot's terms (standing and shaping, shared by
+every task); a task's terms (its task reward, its own shaping and dense terms) live in its module, as its env
+class's `reward_terms`, and `reward_table` joins the two. `RewardManager` multiplies each active term by its
+YAML weight and by the policy step dt (the one place where dt scaling happens), sums the terms, and keeps
+per-term episode sums.
 """
 
 from __future__ import annotations
@@ -12,24 +15,17 @@ from typing import Callable
 import numpy as np
 
 State = dict  # name -> (N, ...) numpy array, built by the env and its task each step
-Params = dict  # the YAML's `rewards` section plus the task's success window and unlock threshold
+Params = dict  # the YAML's `rewards` section plus the task's reward parameters (_task_reward_params)
 
 
-def _sq(x: np.ndarray) -> np.ndarray:
+def squared_norm(x: np.ndarray) -> np.ndarray:
+    """Sum of squares over the last axis: the penalty shape of Table 1."""
     return np.sum(np.square(x), axis=-1)
 
 
-def _kernel(dist: np.ndarray, scale: float) -> np.ndarray:
+def distance_kernel(dist: np.ndarray, scale: float) -> np.ndarray:
+    """1 - tanh(d / scale): A.3.1's dense distance reward, 1 at the target and 0 far from it."""
     return 1.0 - np.tanh(dist / scale)
-
-
-def door_opened(s: State, p: Params) -> np.ndarray:
-    lo, hi = p["success_range"]
-    return ((s["q_hinge"] > lo) & (s["q_hinge"] < hi)).astype(float)
-
-
-def package_delivered(s: State, p: Params) -> np.ndarray:
-    return s["package_in_bin"].astype(float)
 
 
 def height(s: State, p: Params) -> np.ndarray:
@@ -42,27 +38,27 @@ def upright(s: State, p: Params) -> np.ndarray:
 
 
 def straight_shoulders(s: State, p: Params) -> np.ndarray:
-    return -_sq(s["q_shoulders"])
+    return -squared_norm(s["q_shoulders"])
 
 
 def straight_knees(s: State, p: Params) -> np.ndarray:
-    return np.exp(-_sq(s["q_knees"]))
+    return np.exp(-squared_norm(s["q_knees"]))
 
 
 def joint_torque(s: State, p: Params) -> np.ndarray:
-    return -_sq(s["torque"])
+    return -squared_norm(s["torque"])
 
 
 def joint_acc(s: State, p: Params) -> np.ndarray:
-    return -_sq(s["joint_acc"])
+    return -squared_norm(s["joint_acc"])
 
 
 def joint_vel(s: State, p: Params) -> np.ndarray:
-    return -_sq(s["joint_vel"])
+    return -squared_norm(s["joint_vel"])
 
 
 def action_rate(s: State, p: Params) -> np.ndarray:
-    return -_sq(s["action"] - s["prev_action"])
+    return -squared_norm(s["action"] - s["prev_action"])
 
 
 def part_contact(s: State, p: Params) -> np.ndarray:
@@ -70,93 +66,66 @@ def part_contact(s: State, p: Params) -> np.ndarray:
     return -s["non_terminating_contacts"].sum(axis=1).astype(float)
 
 
-def table_contact_force(s: State, p: Params) -> np.ndarray:
-    return -_sq(s["table_force"])
-
-
-def package_velocity(s: State, p: Params) -> np.ndarray:
-    return -_sq(s["package_vel"])
-
-
-def dense_wheel_handle(s: State, p: Params) -> np.ndarray:
-    return _kernel(s["wheel_handle_dist"], p["dense_distance_scale"])
-
-
-def dense_handle_angle(s: State, p: Params) -> np.ndarray:
-    return s["q_handle"]
-
-
-def dense_hinge_angle(s: State, p: Params) -> np.ndarray:
-    return np.clip(s["q_hinge"], 0.0, p["dense_hinge_clip"])
-
-
-def dense_right_wheel_package(s: State, p: Params) -> np.ndarray:
-    return _kernel(s["right_wheel_package_dist"], p["dense_distance_scale"])
-
-
-def dense_left_wheel_package(s: State, p: Params) -> np.ndarray:
-    return _kernel(s["left_wheel_package_dist"], p["dense_distance_scale"])
-
-
-def dense_package_bin(s: State, p: Params) -> np.ndarray:
-    return _kernel(s["package_bin_dist"], p["dense_distance_scale"])
+REWARD_GROUPS = ("task", "standing", "shaping", "dense")
 
 
 @dataclass(frozen=True)
 class RewardTerm:
     fn: Callable[[State, Params], np.ndarray]
     group: str  # task | standing | shaping | dense: the schedule of A.1 scales standing and shaping
-    tasks: frozenset  # task kinds whose state provides the term's inputs
+
+    def __post_init__(self):
+        if self.group not in REWARD_GROUPS:
+            raise ValueError(f"reward term group must be one of {list(REWARD_GROUPS)}, got {self.group!r}")
 
 
-_ALL = frozenset({"door", "package"})
-_DOOR = frozenset({"door"})
-_PACKAGE = frozenset({"package"})
-
-REWARD_TERMS: dict[str, RewardTerm] = {
-    "door_opened": RewardTerm(door_opened, "task", _DOOR),
-    "package_delivered": RewardTerm(package_delivered, "task", _PACKAGE),
-    "height": RewardTerm(height, "standing", _ALL),
-    "upright": RewardTerm(upright, "standing", _ALL),
-    "straight_shoulders": RewardTerm(straight_shoulders, "standing", _ALL),
-    "straight_knees": RewardTerm(straight_knees, "standing", _ALL),
-    "joint_torque": RewardTerm(joint_torque, "shaping", _ALL),
-    "joint_acc": RewardTerm(joint_acc, "shaping", _ALL),
-    "joint_vel": RewardTerm(joint_vel, "shaping", _ALL),
-    "action_rate": RewardTerm(action_rate, "shaping", _ALL),
-    "part_contact": RewardTerm(part_contact, "shaping", _ALL),
-    "table_contact_force": RewardTerm(table_contact_force, "shaping", _PACKAGE),
-    "package_velocity": RewardTerm(package_velocity, "shaping", _PACKAGE),
-    "dense_wheel_handle": RewardTerm(dense_wheel_handle, "dense", _DOOR),
-    "dense_handle_angle": RewardTerm(dense_handle_angle, "dense", _DOOR),
-    "dense_hinge_angle": RewardTerm(dense_hinge_angle, "dense", _DOOR),
-    "dense_right_wheel_package": RewardTerm(dense_right_wheel_package, "dense", _PACKAGE),
-    "dense_left_wheel_package": RewardTerm(dense_left_wheel_package, "dense", _PACKAGE),
-    "dense_package_bin": RewardTerm(dense_package_bin, "dense", _PACKAGE),
+# The robot's terms of Table 1, shared by every task; a task adds its own (its env class's `reward_terms`).
+ROBOT_REWARD_TERMS: dict[str, RewardTerm] = {
+    "height": RewardTerm(height, "standing"),
+    "upright": RewardTerm(upright, "standing"),
+    "straight_shoulders": RewardTerm(straight_shoulders, "standing"),
+    "straight_knees": RewardTerm(straight_knees, "standing"),
+    "joint_torque": RewardTerm(joint_torque, "shaping"),
+    "joint_acc": RewardTerm(joint_acc, "shaping"),
+    "joint_vel": RewardTerm(joint_vel, "shaping"),
+    "action_rate": RewardTerm(action_rate, "shaping"),
+    "part_contact": RewardTerm(part_contact, "shaping"),
 }
-REWARD_GROUPS = ("task", "standing", "shaping", "dense")
+
+
+def reward_table(task_terms: dict[str, RewardTerm]) -> dict[str, RewardTerm]:
+    """The robot's terms and a task's, in summation order: by group (REWARD_GROUPS), the robot's terms
+    before the task's within a group (an order of the code, not of the YAML's weights)."""
+    clash = sorted(set(task_terms) & set(ROBOT_REWARD_TERMS))
+    if clash:
+        raise ValueError(f"task reward terms {clash} clash with the robot's terms of the same name")
+    terms = list(ROBOT_REWARD_TERMS.items()) + list(task_terms.items())
+    return dict(sorted(terms, key=lambda item: REWARD_GROUPS.index(item[1].group)))
 
 
 class RewardManager:
     """Weighted, dt-scaled sum of the active terms with per-term episode sums.
 
     Args:
-        weights: term name -> weight (0 disables the term).
-        task_kind: "door" or "package".
+        weights: term name -> weight (0 disables the term), for exactly the terms of `terms`.
+        terms: the task's reward table (`reward_table`), in summation order.
         params: parameters the terms read.
         dt: policy step in seconds.
         num_envs: number of envs.
+        task: the task's name, for error messages.
     """
 
-    def __init__(self, weights: dict, task_kind: str, params: Params, dt: float, num_envs: int):
-        unknown = sorted(set(weights) - set(REWARD_TERMS))
+    def __init__(self, weights: dict, terms: dict[str, RewardTerm], params: Params, dt: float, num_envs: int,
+                 task: str = "this"):
+        unknown = sorted(set(weights) - set(terms))
         if unknown:
-            raise ValueError(f"unknown reward terms {unknown}; known terms: {sorted(REWARD_TERMS)}")
-        self.active = {name: float(w) for name, w in weights.items() if float(w) != 0.0}
-        for name in self.active:
-            if task_kind not in REWARD_TERMS[name].tasks:
-                raise ValueError(f"reward term {name!r} has a non-zero weight but does not apply to the "
-                                 f"{task_kind!r} task (it applies to {sorted(REWARD_TERMS[name].tasks)})")
+            raise ValueError(f"unknown reward terms {unknown}; known terms of the {task} task: {sorted(terms)}")
+        unweighted = sorted(set(terms) - set(weights))
+        if unweighted:
+            raise ValueError(f"reward terms of the {task} task without a weight in rewards.weights: {unweighted} "
+                             f"(the task's YAML gives each of its terms a weight, 0 for off)")
+        self.terms = terms
+        self.active = {name: float(weights[name]) for name in terms if float(weights[name]) != 0.0}
         self.params = params
         self.dt = dt
         self.num_envs = num_envs
@@ -175,7 +144,7 @@ class RewardManager:
         total = np.zeros(self.num_envs)
         groups = {group: np.zeros(self.num_envs) for group in REWARD_GROUPS}
         for name, weight in self.active.items():
-            term = REWARD_TERMS[name]
+            term = self.terms[name]
             value = term.fn(state, self.params) * (weight * self.group_scale[term.group] * self.dt)
             self.episode_sums[name] += value
             groups[term.group] += value

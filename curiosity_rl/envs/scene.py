@@ -1,6 +1,11 @@
-"""Compose a task's MjModel: scene MJCF + robot MJCF (+ hooks), with the physics settings of the YAML."""
+"""Compose a task's MjModel: its scene MJCF (which includes the robot's), the robot-side edits (hooks,
+self-contact sensors, contact excludes) and the physics settings of the YAML. The task's own edits of its
+scene (the door's hinge direction, say) come as `edit`, from the task's env class (`LocoManipEnv.compile_model`)."""
 
 from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
 
 import mujoco
 import numpy as np
@@ -11,7 +16,8 @@ _SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSO
 _CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
 
 
-def _add_hooks(spec: mujoco.MjSpec) -> None:
+def add_hooks(spec: mujoco.MjSpec) -> None:
+    """Add the hooks (C.HOOK_SEGMENTS) to the front wheels: the pull door's accessory (paper 4.1, footnote 2)."""
     for leg in C.FRONT_LEGS:
         side = 1.0 if leg.startswith("L") else -1.0
         wheel = spec.body(f"{leg}_WHEEL")
@@ -45,17 +51,6 @@ def _exclude_unreachable_pairs(spec: mujoco.MjSpec) -> None:
         spec.add_exclude(bodyname1=body1, bodyname2=body2)
 
 
-def _set_handle_standoff(spec: mujoco.MjSpec, standoff: float) -> None:
-    """Place the lever `standoff` m off the door face; the shaft spans the distance (door.xml's layout:
-    face at x = -DOOR_HALF_THICKNESS of the door frame, lever C.LEVER_OFFSET in front of the handle frame)."""
-    if not 2 * C.LEVER_RADIUS <= standoff <= 0.2:
-        raise ValueError(f"task.door.handle_standoff must lie in [{2 * C.LEVER_RADIUS}, 0.2] m, got {standoff}")
-    handle = spec.body(C.DOOR_HANDLE_BODY)
-    x = -(C.DOOR_HALF_THICKNESS + standoff - C.LEVER_OFFSET)
-    handle.pos = [x, handle.pos[1], handle.pos[2]]
-    spec.geom("handle_shaft").fromto = [standoff - C.LEVER_OFFSET, 0.0, 0.0, -C.LEVER_OFFSET, 0.0, 0.0]
-
-
 BIPED_QUAT = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])  # base x-axis up (biped pose)
 
 
@@ -68,42 +63,31 @@ def weld_base_to_mocap(spec: mujoco.MjSpec, pos, quat=BIPED_QUAT, name: str = "a
                       data=[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0])
 
 
-def build_model(scene: str, *, hooks: bool = False, door_opens: str = "push", handle_standoff: float | None = None,
-                sim: dict | None = None, self_contact_sensors: bool = False, edit=None) -> mujoco.MjModel:
-    """Compile the model of one task.
+def build_model(scene_xml: str | Path, *, sim: dict | None = None, self_contact_sensors: bool = False,
+                edit: Callable[[mujoco.MjSpec], None] | None = None) -> mujoco.MjModel:
+    """Compile a scene with the robot.
 
     Args:
-        scene: "door" or "package".
-        hooks: add the hooks to the front wheels (pull door).
-        door_opens: "push" (away from the robot) or "pull" (towards it); door scene only.
-        handle_standoff: distance of the lever's axis from the door face, m; None keeps door.xml's.
+        scene_xml: the scene MJCF, which includes the robot MJCF (a task's `scene_xml`).
+        sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, tolerance,
+            ccd_iterations, cone, impratio, contact_excludes; None keeps the MJCF's options.
         self_contact_sensors: add a sensor per terminating body counting its contacts with the robot itself
             (needed only when the collision scope is narrowed).
-        sim: the YAML's `sim` section: timestep, solver, iterations, ls_iterations, tolerance,
-            ccd_iterations, cone, impratio, contact_excludes.
-        edit: a function of the MjSpec run before compiling, for probes that add to the scene (a weld).
+        edit: a function of the MjSpec run before compiling: the task's scene edits, a probe's additions.
 
     Returns:
         The compiled model with the robot attached at the world origin.
     """
-    if scene not in C.SCENE_XML:
-        raise ValueError(f"unknown scene {scene!r}; known scenes: {sorted(C.SCENE_XML)}")
+    scene_xml = Path(scene_xml)
+    if not scene_xml.is_file():
+        scenes = sorted(p.name for p in C.SCENES_DIR.glob("*.xml"))
+        raise ValueError(f"scene MJCF {scene_xml} not found; the scenes in {C.SCENES_DIR}: {scenes}")
     # The scene MJCF includes the robot MJCF, so robot names stay unprefixed.
-    spec = mujoco.MjSpec.from_file(str(C.SCENE_XML[scene]))
-    if hooks:
-        _add_hooks(spec)
+    spec = mujoco.MjSpec.from_file(str(scene_xml))
     if self_contact_sensors:
         _add_self_contact_sensors(spec)
     if sim and sim["contact_excludes"]:
         _exclude_unreachable_pairs(spec)
-    if scene == "door":
-        if door_opens not in ("push", "pull"):
-            raise ValueError(f"door_opens must be 'push' or 'pull', got {door_opens!r}")
-        if door_opens == "pull":
-            # A positive hinge angle then swings the free edge towards the robot (-x).
-            spec.joint(C.DOOR_HINGE).axis = [0.0, 0.0, 1.0]
-        if handle_standoff is not None:
-            _set_handle_standoff(spec, handle_standoff)
     if edit is not None:
         edit(spec)
     model = spec.compile()
