@@ -9,6 +9,7 @@ where a task declares its own settings (its `task` section, randomisation, rewar
 from __future__ import annotations
 
 import copy
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +44,34 @@ TASK_EXTENSIBLE_SECTIONS = (
     "env.terminations",       # switches of the task's terminations, e.g. package_unsupported
     "env.noise",              # noise keys of the task's observation terms
 )
+
+
+# The open sections that only a task's `extends` file can widen and that no env check covers otherwise
+# (randomisation and reward weights are checked against the env's randomization_keys and reward_terms).
+_TASK_KEYED_SECTIONS = ("task", "rewards", "terminations", "noise")
+
+
+@functools.lru_cache(maxsize=1)
+def _robot_env_defaults() -> dict:
+    return load_file(EXPERIMENTS_DIR / "common.yaml")["env"]
+
+
+def check_task_sections(env_cfg: dict, task_keys: dict[str, tuple[str, ...]], task_name: str) -> None:
+    """Hold env.task, env.rewards, env.terminations and env.noise to common.yaml's keys plus the ones the task
+    declares (its env class's `task_config_keys`), so that a key misspelt in a task file is an error too.
+
+    Raises:
+        ConfigError: naming the section, the unknown or missing keys and the accepted ones.
+    """
+    robot = _robot_env_defaults()
+    for section in _TASK_KEYED_SECTIONS:
+        accepted = set(robot[section]) | set(task_keys.get(section, ()))
+        given = set(env_cfg[section])
+        unknown, missing = sorted(given - accepted), sorted(accepted - given)
+        if unknown or missing:
+            what = "; ".join(part for part in (unknown and f"unknown keys {unknown}",
+                                               missing and f"missing keys {missing}") if part)
+            raise ConfigError(f"env.{section} of the {task_name} task: {what}; keys accepted: {sorted(accepted)}")
 
 
 def strict_merge(base: dict, overlay: dict, source: str, prefix: str = "",

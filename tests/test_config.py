@@ -231,3 +231,21 @@ def _dotted_keys(cfg: dict, prefix: str = "") -> set[str]:
         if isinstance(value, dict):
             keys |= _dotted_keys(value, f"{prefix}{key}.")
     return keys
+
+
+class TestTaskSectionKeys:
+    """A key a task file adds outside randomisation and reward weights must be one its env declares."""
+
+    @pytest.mark.parametrize("section, key", [("rewards", "dense_hinge_clipp"), ("terminations", "door_slam"),
+                                              ("noise", "handle_pos"), ("task", "doors")])
+    def test_misspelt_task_key_is_an_error(self, section, key):
+        cfg = load_task_config("push_door")
+        cfg["env"][section][key] = 1.0  # what a task file's `extends` may add
+        with pytest.raises(ConfigError, match=rf"env\.{section} of the push_door task: unknown keys \['{key}'\]"):
+            make("push_door", 2, cfg=cfg)
+
+    def test_missing_task_key_is_an_error(self):
+        cfg = load_task_config("package")
+        del cfg["env"]["terminations"]["package_unsupported"]
+        with pytest.raises(ConfigError, match=r"missing keys \['package_unsupported'\]"):
+            make("package", 2, cfg=cfg)

@@ -24,6 +24,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from curiosity_rl.config import check_task_sections
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.math_utils import quat_mul, quat_to_mat, yaw_quat
 from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
@@ -52,6 +53,8 @@ class LocoManipEnv(VecEnv):
     # The task's env.randomization entries, beside randomization.ROBOT_RANDOMIZATION: name -> vector length
     # (None for a scalar [mean, range]).
     randomization_keys: dict[str, int | None] = {}
+    # The keys the task adds to env.task, env.rewards, env.terminations and env.noise (beside common.yaml's).
+    task_config_keys: dict[str, tuple[str, ...]] = {}
     # The out-of-distribution sweeps (evaluate.py --ood) the task accepts.
     ood_sweeps: dict[str, Sweep] = {"pose": POSE_SWEEP}
     # What the paper reports per task name and reward formulation family (report.py's table).
@@ -72,6 +75,7 @@ class LocoManipEnv(VecEnv):
         self.rng = np.random.default_rng(int(ecfg["seed"]))
         self.task_name = ecfg["task"]["name"] or type(self).__name__  # for error messages
         check_randomization(ecfg["randomization"], {**ROBOT_RANDOMIZATION, **self.randomization_keys}, self.task_name)
+        check_task_sections(ecfg, self.task_config_keys, self.task_name)
 
         sim = ecfg["sim"]
         self.decimation = int(sim["decimation"])

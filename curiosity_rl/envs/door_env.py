@@ -121,6 +121,7 @@ class DoorEnv(LocoManipEnv):
     }
     randomization_keys = {"door_tau_const": 2, "door_stiffness": 2, "door_damping": 2,  # [hinge, handle]
                           "handle_height": None}
+    task_config_keys = {"task": ("door",), "rewards": ("dense_hinge_clip",)}
     ood_sweeps = {**LocoManipEnv.ood_sweeps, "handle_height": HANDLE_HEIGHT_SWEEP}
     # The paper's 4.1, A.3.1, Figs. 4 and 8.
     paper_results = {

@@ -88,6 +88,7 @@ class PackageEnv(LocoManipEnv):
         "dense_package_bin": RewardTerm(dense_package_bin, "dense"),
     }
     randomization_keys = {"package_mass": None, "package_xy": None, "bin_xy": None}  # xy: x and y alike
+    task_config_keys = {"task": ("package",), "terminations": ("package_unsupported",)}
     ood_sweeps = {**LocoManipEnv.ood_sweeps, "package_bin": PACKAGE_BIN_SWEEP}
     # The paper's 4.1, A.3.1, Figs. 4 and 8.
     paper_results = {"package": {"curiosity": "best policy 99%", "dense": "not learned",

@@ -39,6 +39,7 @@ class ReachTargetEnv(LocoManipEnv):
     )
     reward_terms = {"target_reached": RewardTerm(target_reached, "task")}
     randomization_keys = {"target_pos": 3}
+    task_config_keys = {"task": ("target",)}
 
     def _task_setup(self) -> None:
         self.target_radius = float(self.env_cfg["task"]["target"]["radius"])
