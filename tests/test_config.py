@@ -30,6 +30,13 @@ class TestFiles:
         assert cfg["env"]["task"]["door"]["opens"] == "pull" and cfg["env"]["task"]["door"]["hooks"] is True
         assert cfg["env"]["rewards"]["weights"]["height"] == 0.5  # from common.yaml
 
+    def test_pull_door_keeps_the_discovery_phase_and_cw_200(self):
+        # issue 11's protocol (docs/results/pull_door.md section 7); the push door keeps the paper's defaults
+        pull, push = load_task_config("pull_door"), load_task_config("push_door")
+        assert pull["rnd"]["weight"] == 200.0 and pull["schedule"]["enabled"]
+        assert pull["schedule"]["discovery_iterations"] == pull["run"]["max_iterations"] == 2000
+        assert push["rnd"]["weight"] == 100.0 and not push["schedule"]["enabled"]
+
     def test_unknown_key_in_file(self, tmp_path):
         (tmp_path / "base.yaml").write_text("env:\n  a: 1\n")
         (tmp_path / "task.yaml").write_text("extends: base.yaml\nenv:\n  b: 2\n")
