@@ -89,9 +89,6 @@ env:
     added_base_mass:
     - 0.0
     - 10.0
-    package_mass:
-    - 1.375
-    - 1.0
     door_tau_const:
     - - 10.0
       - 0.0
@@ -110,12 +107,6 @@ env:
     handle_height:
     - 1.0
     - 0.0
-    package_xy:
-    - 0.0
-    - 0.0
-    bin_xy:
-    - 0.0
-    - 0.0
   noise:
     enabled: true
     lin_vel: 0.1
@@ -131,6 +122,7 @@ env:
     fov_half_angle_deg: 35.0
     distance_clip: 2.0
   task:
+    name: pull_door
     kind: door
     door:
       opens: pull
@@ -140,9 +132,6 @@ env:
       - 2.1
       unlock_threshold: 0.45
       handle_standoff: 0.06
-    package:
-      bin_height: 1.0
-      near_bin_margin: 0.3
   terminations:
     base_height_min: 0.25
     collision: true
@@ -152,16 +141,12 @@ env:
     - thigh
     - shank
     self_collision: true
-    package_unsupported: true
   rewards:
     standing_fraction_upright_deg: 30.0
     standing_fraction_height: 0.8
     dense_distance_scale: 0.5
-    dense_hinge_clip: 1.8
     only_positive: false
     weights:
-      door_opened: 1.0
-      package_delivered: 0.0
       height: 0.5
       upright: 0.5
       straight_shoulders: 0.5
@@ -171,14 +156,11 @@ env:
       joint_vel: 0.00025
       action_rate: 0.01
       part_contact: 0.0
-      table_contact_force: 0.0
-      package_velocity: 0.0
+      door_opened: 1.0
       dense_wheel_handle: 0.0
       dense_handle_angle: 0.0
       dense_hinge_angle: 0.0
-      dense_right_wheel_package: 0.0
-      dense_left_wheel_package: 0.0
-      dense_package_bin: 0.0
+    dense_hinge_clip: 1.8
 rnd:
   enabled: true
   state: curiosity
@@ -196,7 +178,7 @@ rnd:
   reward_normalization: false
 schedule:
   enabled: true
-  discovery_iterations: 2000
+  discovery_iterations: 4000
   ramp_iterations: 500
   discovery_scale: 0.1
   groups:
@@ -240,7 +222,7 @@ train:
     schedule: adaptive
     desired_kl: 0.01
 run:
-  max_iterations: 2000
+  max_iterations: 3000
   device: cpu
   torch_threads: 1
   init_at_random_ep_len: true
