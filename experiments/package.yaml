@@ -18,8 +18,13 @@ env:
     fov_enabled: false
   terminations:
     package_unsupported: true    # A.1: the package must touch the table or a front wheel, except near the bin
+    collision_parts: [base, hip, thigh]   # issue 12: a shank touching the world (package, table, bin, floor)
+                                 # is penalised (part_contact) instead of ending the episode; with the doors'
+                                 # scope seed 1 found 0-3% (its commonest terminating contact: a front shank
+                                 # on the package), with this one 41% at iteration 1000 (docs/results/package.md)
   rewards:
     weights:
+      part_contact: 1.0          # -1 per second per touching shank (legged_gym's collision penalty)
       package_delivered: 1.0
       table_contact_force: 1.0e-5
       package_velocity: 1.0e-2
