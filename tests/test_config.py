@@ -37,6 +37,16 @@ class TestFiles:
         assert pull["schedule"]["discovery_iterations"] == pull["run"]["max_iterations"] == 2000
         assert push["rnd"]["weight"] == 100.0 and not push["schedule"]["enabled"]
 
+    def test_package_penalises_shank_contacts_and_the_overlay_restores_the_literal_scope(self):
+        # issue 12 (docs/results/package.md section 3); the doors keep the literal scope
+        package = load_task_config("package")["env"]
+        assert package["terminations"]["collision_parts"] == ["base", "hip", "thigh"]
+        assert package["rewards"]["weights"]["part_contact"] == 1.0
+        literal = load_task_config("package", ["ablations/all_parts_terminate.yaml"])["env"]
+        assert literal["terminations"]["collision_parts"] == ["base", "hip", "thigh", "shank"]
+        assert literal["rewards"]["weights"]["part_contact"] == 0.0
+        assert load_task_config("push_door")["env"]["terminations"]["collision_parts"] == literal["terminations"]["collision_parts"]
+
     def test_unknown_key_in_file(self, tmp_path):
         (tmp_path / "base.yaml").write_text("env:\n  a: 1\n")
         (tmp_path / "task.yaml").write_text("extends: base.yaml\nenv:\n  b: 2\n")
