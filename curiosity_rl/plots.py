@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from curiosity_rl.csv_logging import METRICS_FILE, read_metrics
-from curiosity_rl.envs.registry import task_reward_terms
+from curiosity_rl.envs.registry import task_reward_columns
 
 # A run's task reward: the first of the registered tasks' task-group reward terms its metrics hold.
-TASK_REWARD_COLUMNS = tuple(f"Episode_Reward/{name}" for name in task_reward_terms())
+TASK_REWARD_COLUMNS = task_reward_columns()
 PANELS = (
     ("task reward (1/s)", TASK_REWARD_COLUMNS),
     ("intrinsic reward (episode sum)", ("Rnd/mean_intrinsic_reward",)),

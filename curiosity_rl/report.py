@@ -27,17 +27,11 @@ import yaml
 
 from curiosity_rl.csv_logging import read_metrics
 from curiosity_rl.run_dir import CONFIG_FILE, METRICS_FILE
-from curiosity_rl.envs.registry import REGISTRY, paper_result, task_reward_terms
+from curiosity_rl.envs.registry import REGISTRY, paper_result, task_reward_columns
 
 SUCCESS = "Metrics/success_rate"
 INTRINSIC = "Rnd/mean_intrinsic_reward"
 SMOOTH = 10  # iterations of trailing mean in fig5's curves
-
-
-def task_reward_columns(task: str) -> tuple[str, ...]:
-    """The metrics columns of a task's task-group reward terms; of every task's for a run whose task is not
-    registered (a directory without its config, named after its task)."""
-    return tuple(f"Episode_Reward/{name}" for name in task_reward_terms(task if task in REGISTRY else None))
 
 
 @dataclass
@@ -90,7 +84,8 @@ def load_run(run_dir: Path) -> Run | None:
         from curiosity_rl.rollout import task_of
 
         task = task_of(yaml.safe_load(cfg_path.read_text()))
-    task_cols = [c for c in task_reward_columns(task) if c in rows[0]]
+    # every task's columns for a run whose task is not registered (a directory named after its task)
+    task_cols = [c for c in task_reward_columns(task if task in REGISTRY else None) if c in rows[0]]
     task_reward = np.full(len(rows), np.nan)
     if task_cols:
         stack = np.array([_column(rows, c) for c in task_cols])

@@ -56,11 +56,12 @@ def task_model(task: str, overrides: list[str] = (), edit=None) -> mujoco.MjMode
     return task_entry(task).env_class.compile_model(load_config(task, overrides=overrides)["env"], edit=edit)
 
 
-def task_reward_terms(task: str | None = None) -> tuple[str, ...]:
-    """The names of the task-group reward terms (the sparse task reward) of a task, or of every task."""
+def task_reward_columns(task: str | None = None) -> tuple[str, ...]:
+    """The metrics.csv columns (`Episode_Reward/<term>`) of the task-group reward terms (the sparse task
+    reward) of a task, or of every task."""
     classes = [task_entry(task).env_class] if task is not None else [entry.env_class for entry in REGISTRY.values()]
-    return tuple(dict.fromkeys(name for cls in classes for name, term in cls.reward_terms.items()
-                               if term.group == "task"))
+    return tuple(dict.fromkeys(f"Episode_Reward/{name}" for cls in classes
+                               for name, term in cls.reward_terms.items() if term.group == "task"))
 
 
 def ood_sweeps(task: str) -> dict[str, Sweep]:
