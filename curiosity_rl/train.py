@@ -89,6 +89,7 @@ def train(args: argparse.Namespace) -> Path:
         dropped = writer_probe.truncate_after(-1)
         print(f"resuming {run_dir}: no checkpoint yet, starting at iteration 0"
               + (f" ({dropped} metrics rows of the lost attempt were dropped)" if dropped else ""))
+    env.activate_spawn_curriculum()  # training resets may follow spawn.standup_demos; evaluation never does
     runner.logger = ProgressLogger(str(run_dir), train_cfg, env.cfg, env.num_envs, runner.is_distributed,
                                    runner.gpu_world_size, runner.gpu_global_rank, device,
                                    label=f"[{args.task} {run_dir.name}]", wall_offset_s=writer_probe.last_wall_s())

@@ -53,6 +53,10 @@ env:
     clearance: 0.01              # m between the lowest wheel and the floor at reset
     biped_fraction: 1.0          # fraction of resets that start on the hind wheels (base x-axis up); the
                                  # paper spawns on four wheels, see docs/results/standing.md for why not here
+    standup_demos: ""            # npz of scripted stand-ups (benchmarks/standup_probe.py --record): training
+                                 # resets start from their states, a reverse curriculum (envs/standup_demos.py)
+    standup_curriculum: [0, 1000]  # iterations [start, end]: the demo window moves from the stood-up state
+                                 # back to the four-wheel spawn; from `end` on, the spawn above
     quadruped_joint_pos:         # the quadruped spawn pose (Table 3's joint deviation is added to it)
       LF_HAA: 0.0
       LF_HFE: 0.4

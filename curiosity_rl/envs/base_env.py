@@ -34,6 +34,7 @@ from curiosity_rl.envs.randomization import ROBOT_RANDOMIZATION, check_randomiza
 from curiosity_rl.envs.rewards import REWARD_GROUPS, RewardManager, RewardTerm, reward_table, schedule_scale
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import make_simulation
+from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress
 
 
 class LocoManipEnv(VecEnv):
@@ -195,6 +196,7 @@ class LocoManipEnv(VecEnv):
         self.biped_fraction = float(spawn["biped_fraction"])
         if not 0.0 <= self.biped_fraction <= 1.0:
             raise ValueError(f"spawn.biped_fraction must lie in [0, 1], got {self.biped_fraction}")
+        self._setup_standup_demos(spawn)
         self.quadruped_joint_pos = self._leg_pose(spawn["quadruped_joint_pos"], "spawn.quadruped_joint_pos")
         self.biped_joint_pos = self._leg_pose(spawn["biped_joint_pos"], "spawn.biped_joint_pos")
         self.base_qadr = m.jnt_qposadr[m.joint(C.BASE_FREE_JOINT).id]
@@ -220,6 +222,35 @@ class LocoManipEnv(VecEnv):
         self.self_contact_sensor_adr = (np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
                                         if C.self_contact_sensor(C.BASE_BODY) in sensor_adr else None)
         self._sensor_adr = sensor_adr
+
+    def _setup_standup_demos(self, spawn: dict) -> None:
+        """The reverse-curriculum spawns of recorded stand-ups (envs/standup_demos.py); off until training
+        turns them on (activate_spawn_curriculum)."""
+        self.spawn_curriculum_active = False
+        self.standup_demos = None
+        start, end = (int(v) for v in spawn["standup_curriculum"])
+        if not 0 <= start < end:
+            raise ValueError(f"spawn.standup_curriculum must be [start, end] iterations with 0 <= start < end, "
+                             f"got {spawn['standup_curriculum']}")
+        self.standup_curriculum = (start, end)
+        if spawn["standup_demos"]:
+            self.standup_demos = StandUpDemos.load(spawn["standup_demos"])
+            self.standup_demos.check_env(7 + len(C.ACTUATED_JOINTS), 6 + len(C.ACTUATED_JOINTS), self.step_dt,
+                                         f"spawn.standup_demos {spawn['standup_demos']}")
+
+    def activate_spawn_curriculum(self) -> None:
+        """Training only (train.py): resets draw from the stand-up demos until the curriculum's end; every env
+        is reset now so that the first episodes follow it too. Does nothing without `spawn.standup_demos`."""
+        if self.standup_demos is not None:
+            self.spawn_curriculum_active = True
+            self.reset()
+
+    def spawn_curriculum_progress(self) -> float | None:
+        """How far back into the demos resets reach now (0..1), 1 from the curriculum's end on; None when the
+        curriculum is off."""
+        if not self.spawn_curriculum_active:
+            return None
+        return curriculum_progress(self.common_step_counter // self.steps_per_iteration, *self.standup_curriculum)
 
     @staticmethod
     def _scope_is_narrowed(ecfg: dict) -> bool:
@@ -335,6 +366,8 @@ class LocoManipEnv(VecEnv):
         log["Perf/env_step_ms"] = 1e3 * (time.perf_counter() - start)
         if self.schedule["enabled"]:
             log["Metrics/reward_schedule_scale"] = self.schedule_scale
+        if self.spawn_curriculum_active:
+            log["Metrics/spawn_curriculum_progress"] = self.spawn_curriculum_progress()
         extras = {"time_outs": torch.from_numpy(time_outs & ~terminated).to(self.device), "log": log}
         return (self._obs, torch.from_numpy(rewards.astype(np.float32)).to(self.device),
                 torch.from_numpy(dones).to(self.device, torch.long), extras)
@@ -505,6 +538,9 @@ class LocoManipEnv(VecEnv):
         # Lower the robot until its lowest wheel is `clearance` above the floor.
         lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
         self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
+        progress = self.spawn_curriculum_progress()
+        if progress is not None and self.common_step_counter // self.steps_per_iteration < self.standup_curriculum[1]:
+            self._spawn_from_demos(ids, progress)
         self.sim.forward(ids)
 
         self.actions[ids] = 0.0
@@ -512,6 +548,15 @@ class LocoManipEnv(VecEnv):
         self._prev_joint_vel[ids] = 0.0
         self.episode_length_buf[torch.from_numpy(ids).to(self.device)] = 0
         self._task_after_reset(ids)
+
+    def _spawn_from_demos(self, ids: np.ndarray, progress: float) -> None:
+        """Put the robot of envs `ids` into states of the stand-up demos (its scene was reset as usual)."""
+        qpos, qvel = self.standup_demos.sample(self.rng, ids.size, progress)
+        self.qpos[ids, self.base_qadr: self.base_qadr + 7] = qpos[:, :7]
+        self.qpos[ids[:, None], self.act_qadr] = qpos[:, 7:]
+        self.qvel[ids, self.base_dadr: self.base_dadr + 6] = qvel[:, :6]
+        self.qvel[ids[:, None], self.act_dadr] = qvel[:, 6:]
+        self.spawn_xy[ids] = qpos[:, :2]
 
     _SPAWN_REDRAWS = 10
     _SPAWN_CHECK_HEIGHT = 10.0  # m, base height of the self-collision check: clear of floor, walls and tables

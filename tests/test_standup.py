@@ -1,0 +1,103 @@
+"""Standing up from four wheels (issue 14): the searched stand-up script (benchmarks/standup_probe.py) and the
+reverse-curriculum spawns from its recorded stand-ups (envs/standup_demos.py)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from curiosity_rl.envs import make
+from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress
+from tests.conftest import load_benchmark
+
+RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results" / "standup"
+DEMOS = RESULTS / "demos.npz"
+SCRIPT = RESULTS / "script_k4_seed1.json"
+PAPER_SPAWN = ["env.spawn.biped_fraction=0", "env.sim.nthread=1"]
+
+
+def tiny_demos(lengths=(2, 4), step_dt=0.02) -> StandUpDemos:
+    m, t = len(lengths), max(lengths) + 1
+    qpos = np.zeros((m, t, 23))
+    qpos[:, :, 3] = 1.0
+    qpos[:, :, 7] = np.arange(t)  # the first joint's position names the state's index
+    return StandUpDemos(qpos=qpos, qvel=np.zeros((m, t, 22)), length=np.array(lengths), step_dt=step_dt)
+
+
+class TestDemos:
+    def test_progress_zero_draws_the_stood_up_state_and_one_the_whole_demo(self):
+        demos, rng = tiny_demos(), np.random.default_rng(0)
+        qpos, _ = demos.sample(rng, 200, 0.0)
+        assert set(qpos[:, 7]) == {2.0, 4.0}  # each demo's last state
+        qpos, _ = demos.sample(rng, 2000, 1.0)
+        assert set(qpos[:, 7]) == {0.0, 1.0, 2.0, 3.0, 4.0}
+        qpos, _ = demos.sample(rng, 2000, 0.5)
+        assert qpos[:, 7].min() == 1.0  # demo lengths 2 and 4: the last half starts at index 1 and 2
+
+    def test_curriculum_progress(self):
+        assert [curriculum_progress(i, 100, 300) for i in (0, 100, 200, 300, 900)] == [0.0, 0.0, 0.5, 1.0, 1.0]
+
+    def test_save_load_round_trip_and_checks(self, tmp_path):
+        path = tmp_path / "d.npz"
+        tiny_demos().save(path)
+        demos = StandUpDemos.load(path)
+        assert demos.length.tolist() == [2, 4] and demos.step_dt == pytest.approx(0.02)
+        demos.check_env(23, 22, 0.02, "test")
+        with pytest.raises(ValueError, match="policy step of 0.02 s"):
+            demos.check_env(23, 22, 0.01, "test")
+        with pytest.raises(ValueError, match="23 positions"):
+            demos.check_env(30, 22, 0.02, "test")
+        with pytest.raises(ValueError, match="lengths must lie"):
+            StandUpDemos(qpos=np.zeros((1, 3, 23)), qvel=np.zeros((1, 3, 22)), length=np.array([3]), step_dt=0.02)
+        with pytest.raises(FileNotFoundError, match="env.spawn.standup_demos"):
+            StandUpDemos.load(tmp_path / "missing.npz")
+
+
+class TestCurriculumSpawns:
+    def env(self, num_envs=16, curriculum="[0,100]"):
+        return make("push_door", num_envs, seed=2, overrides=PAPER_SPAWN + [
+            f"env.spawn.standup_demos={DEMOS.relative_to(DEMOS.parents[3])}",
+            f"env.spawn.standup_curriculum={curriculum}"])
+
+    def test_off_unless_training_turns_it_on(self):
+        env = self.env()
+        assert env.spawn_curriculum_progress() is None
+        x_up = env._step_state()["base_x_up"]
+        assert np.abs(x_up).max() < 0.6  # four-wheel spawns: base roughly horizontal
+
+    def test_training_starts_from_stood_up_states_and_ends_at_the_paper_spawn(self):
+        env = self.env()
+        env.activate_spawn_curriculum()
+        demos = env.standup_demos
+        last = demos.qpos[np.arange(demos.length.size), demos.length]
+        base = env.qpos[:, env.base_qadr: env.base_qadr + 7]
+        joints = env.qpos[:, env.act_qadr]
+        robot = np.concatenate([base, joints], axis=1)
+        nearest = np.abs(robot[:, None, :] - last[None]).max(axis=2).min(axis=1)
+        assert nearest.max() < 1e-5  # every robot is in a demo's stood-up state
+        _, _, _, extras = env.step(torch.zeros(env.num_envs, env.num_actions))
+        assert extras["log"]["Metrics/standing_fraction"] >= 0.9
+        assert extras["log"]["Metrics/spawn_curriculum_progress"] == 0.0
+        env.set_learning_iteration(100)  # the curriculum's end: the paper's spawn again
+        env.reset()
+        assert np.abs(env._step_state()["base_x_up"]).max() < 0.6
+
+    def test_bad_curriculum_is_refused(self):
+        with pytest.raises(ValueError, match="standup_curriculum"):
+            self.env(curriculum="[300,100]")
+
+
+def test_the_searched_script_stands_the_robot_up_from_four_wheels():
+    probe = load_benchmark("standup_probe")
+    saved = json.loads(SCRIPT.read_text())
+    names, _, _ = probe.parameter_bounds(saved["keyframes"])
+    script = np.array([saved["script"][n] for n in names])
+    env = make("push_door", 32, seed=11, overrides=PAPER_SPAWN)
+    rec = probe.rollout(env, np.repeat(script[None], env.num_envs, axis=0), saved["keyframes"], saved["settle"], 1.4)
+    stood = ~np.isnan(rec.stood_at)
+    assert stood.mean() >= 0.4, probe.summarize(rec, env.step_dt)  # 73% of 1024 spawns (docs/results/standing.md)
+    assert np.nanmax(rec.stood_at) < 1.4
