@@ -38,6 +38,15 @@ class TestDemos:
         qpos, _ = demos.sample(rng, 2000, 0.5)
         assert qpos[:, 7].min() == 1.0  # demo lengths 2 and 4: the last half starts at index 1 and 2
 
+    def test_frontier_share_starts_at_the_window_start(self):
+        demos, rng = tiny_demos(lengths=(4, 4)), np.random.default_rng(0)
+        qpos, _ = demos.sample(rng, 4000, 0.5, frontier=0.5)  # window: indices 2..4
+        share = np.mean(qpos[:, 7] == 2.0)
+        assert 0.5 + 0.5 / 3 - 0.03 < share < 0.5 + 0.5 / 3 + 0.03
+        assert qpos[:, 7].min() == 2.0
+        qpos, _ = demos.sample(rng, 100, 1.0, exact=True)
+        assert set(qpos[:, 7]) == {0.0}
+
     def test_curriculum_progress(self):
         assert [curriculum_progress(i, 100, 300) for i in (0, 100, 200, 300, 900)] == [0.0, 0.0, 0.5, 1.0, 1.0]
 
@@ -89,6 +98,8 @@ class TestCurriculumSpawns:
     def test_bad_curriculum_is_refused(self):
         with pytest.raises(ValueError, match="standup_curriculum"):
             self.env(curriculum="[300,100]")
+        with pytest.raises(ValueError, match="standup_frontier"):
+            make("push_door", 2, overrides=PAPER_SPAWN + ["env.spawn.standup_frontier=1.5"])
 
 
 def test_the_searched_script_stands_the_robot_up_from_four_wheels():

@@ -233,6 +233,9 @@ class LocoManipEnv(VecEnv):
             raise ValueError(f"spawn.standup_curriculum must be [start, end] iterations with 0 <= start < end, "
                              f"got {spawn['standup_curriculum']}")
         self.standup_curriculum = (start, end)
+        self.standup_frontier = float(spawn["standup_frontier"])
+        if not 0.0 <= self.standup_frontier <= 1.0:
+            raise ValueError(f"spawn.standup_frontier must lie in [0, 1], got {self.standup_frontier}")
         if spawn["standup_demos"]:
             self.standup_demos = StandUpDemos.load(spawn["standup_demos"])
             self.standup_demos.check_env(7 + len(C.ACTUATED_JOINTS), 6 + len(C.ACTUATED_JOINTS), self.step_dt,
@@ -549,9 +552,9 @@ class LocoManipEnv(VecEnv):
         self.episode_length_buf[torch.from_numpy(ids).to(self.device)] = 0
         self._task_after_reset(ids)
 
-    def _spawn_from_demos(self, ids: np.ndarray, progress: float) -> None:
+    def _spawn_from_demos(self, ids: np.ndarray, progress: float, exact: bool = False) -> None:
         """Put the robot of envs `ids` into states of the stand-up demos (its scene was reset as usual)."""
-        qpos, qvel = self.standup_demos.sample(self.rng, ids.size, progress)
+        qpos, qvel = self.standup_demos.sample(self.rng, ids.size, progress, exact, self.standup_frontier)
         self.qpos[ids, self.base_qadr: self.base_qadr + 7] = qpos[:, :7]
         self.qpos[ids[:, None], self.act_qadr] = qpos[:, 7:]
         self.qvel[ids, self.base_dadr: self.base_dadr + 6] = qvel[:, :6]

@@ -6,8 +6,9 @@ condition). With `env.spawn.standup_demos` set, training resets (train.py turns 
 use it) start from a state of a randomly drawn demo, taken from a time window that moves back over learning
 iterations `env.spawn.standup_curriculum` = [start, end]:
     iteration <= start   the demo's last state (just stood up, still moving);
-    start .. end         a state drawn uniformly from the last (1 - p) of nothing .. the whole demo, p rising
-                         linearly from 0 to 1: late, nearly upright states first, then ever earlier ones;
+    start .. end         a state drawn uniformly from the last p of the demo, p rising linearly from 0 to 1
+                         (late, nearly upright states first, then ever earlier ones), or with probability
+                         `env.spawn.standup_frontier` the earliest state of that window;
     iteration >= end     the env's own spawn (`spawn.biped_fraction`; 0 is the paper's): not a mixture.
 Only the robot's state comes from the demo (base pose and velocity, joint positions and velocities); the scene
 (door, package) and the model's randomisation (friction, masses) are drawn as for any reset.
@@ -68,14 +69,18 @@ class StandUpDemos:
             raise ValueError(f"{source}: the demos were recorded at a policy step of {self.step_dt} s, the env "
                              f"steps {step_dt} s (env.sim.timestep x env.sim.decimation)")
 
-    def sample(self, rng: np.random.Generator, n: int, progress: float) -> tuple[np.ndarray, np.ndarray]:
+    def sample(self, rng: np.random.Generator, n: int, progress: float, exact: bool = False,
+               frontier: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(n, 7 + nact) positions and (n, 6 + nact) velocities: random demos, each at a time drawn uniformly from
-        its last `progress` fraction (0: the stood-up state only, 1: the whole demo)."""
+        its last `progress` fraction (0: the stood-up state only, 1: the whole demo), or with probability
+        `frontier` at the start of that fraction; with `exact`, always at its start (1: the spawn, 0: the
+        stood-up state)."""
         demo = rng.integers(0, self.length.shape[0], n)
         length = self.length[demo]
         earliest = np.round((1.0 - float(np.clip(progress, 0.0, 1.0))) * length).astype(int)
-        step = earliest + np.floor(rng.random(n) * (length - earliest + 1)).astype(int)
-        step = np.minimum(step, length)
+        uniform = earliest + np.floor(rng.random(n) * (length - earliest + 1)).astype(int)
+        at_frontier = np.full(n, True) if exact else rng.random(n) < frontier
+        step = np.minimum(np.where(at_frontier, earliest, uniform), length)
         qpos = self.qpos[demo, step].copy()
         qpos[:, 3:7] /= np.linalg.norm(qpos[:, 3:7], axis=1, keepdims=True)  # stored in float32
         return qpos, self.qvel[demo, step].copy()
