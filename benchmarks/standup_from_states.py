@@ -60,10 +60,11 @@ def main(argv=None) -> int:
     p.add_argument("--horizon", type=float, default=3.0, help="s per start")
     p.add_argument("--fractions", type=float, nargs="+", default=[0.0, 0.25, 0.5, 0.75, 0.9, 1.0])
     p.add_argument("--seed", type=int, default=12345)
+    p.add_argument("--set", action="append", default=[], help="dotted override of the run's config")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     env, policy, cfg = open_rollout(args.run, None, args.envs, args.seed, args.checkpoint,
-                                    overrides=["env.sim.nthread=1"])
+                                    overrides=["env.sim.nthread=1", *args.set])
     rows = {"paper spawn": stand_counts(env, policy, args.horizon, None)}
     if env.standup_demos is not None:
         for f in args.fractions:

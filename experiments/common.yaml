@@ -58,6 +58,8 @@ env:
     standup_curriculum: [0, 1000]  # iterations [start, end]: the demo window moves from the stood-up state
                                  # back to the four-wheel spawn; from `end` on, the spawn above
     standup_frontier: 0.0        # fraction of the curriculum's resets at the earliest state of its window
+    joint_deviation_curriculum: [0, 0]  # training only: Table 3's spawn joint deviation scaled from 0 to 1
+                                 # over these iterations ([0, 0]: off, the full deviation always)
     quadruped_joint_pos:         # the quadruped spawn pose (Table 3's joint deviation is added to it)
       LF_HAA: 0.0
       LF_HFE: 0.4

@@ -95,9 +95,30 @@ class TestCurriculumSpawns:
         env.reset()
         assert np.abs(env._step_state()["base_x_up"]).max() < 0.6
 
+    def test_joint_deviation_grows_over_its_curriculum_in_training_only(self):
+        def spread(env):
+            return np.abs(env.qpos[:, env.act_qadr][:, :12] - env.quadruped_joint_pos[:12]).max()
+
+        overrides = PAPER_SPAWN + ["env.spawn.joint_deviation_curriculum=[100,300]"]
+        env = make("push_door", 64, seed=4, overrides=overrides)
+        assert spread(env) > 0.4  # not training: Table 3's +-0.5 rad
+        env.activate_spawn_curriculum()
+        assert spread(env) < 1e-9  # iteration 0, before the curriculum's start: no deviation
+        env.set_learning_iteration(200)
+        env.reset()
+        assert 0.15 < spread(env) <= 0.25 + 1e-9
+        _, _, _, extras = env.step(torch.zeros(env.num_envs, env.num_actions))
+        assert extras["log"]["Metrics/spawn_joint_deviation_scale"] == pytest.approx(0.5)
+        assert "Metrics/spawn_curriculum_progress" not in extras["log"]  # no demos configured
+        env.set_learning_iteration(300)
+        env.reset()
+        assert spread(env) > 0.4
+
     def test_bad_curriculum_is_refused(self):
         with pytest.raises(ValueError, match="standup_curriculum"):
             self.env(curriculum="[300,100]")
+        with pytest.raises(ValueError, match="joint_deviation_curriculum"):
+            make("push_door", 2, overrides=PAPER_SPAWN + ["env.spawn.joint_deviation_curriculum=[5,5]"])
         with pytest.raises(ValueError, match="standup_frontier"):
             make("push_door", 2, overrides=PAPER_SPAWN + ["env.spawn.standup_frontier=1.5"])
 

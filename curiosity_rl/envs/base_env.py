@@ -233,6 +233,11 @@ class LocoManipEnv(VecEnv):
             raise ValueError(f"spawn.standup_curriculum must be [start, end] iterations with 0 <= start < end, "
                              f"got {spawn['standup_curriculum']}")
         self.standup_curriculum = (start, end)
+        start, end = (int(v) for v in spawn["joint_deviation_curriculum"])
+        if not (0 <= start < end or start == end == 0):
+            raise ValueError(f"spawn.joint_deviation_curriculum must be [start, end] iterations with 0 <= start < end, "
+                             f"or [0, 0] (off), got {spawn['joint_deviation_curriculum']}")
+        self.joint_deviation_curriculum = (start, end) if end > 0 else None
         self.standup_frontier = float(spawn["standup_frontier"])
         if not 0.0 <= self.standup_frontier <= 1.0:
             raise ValueError(f"spawn.standup_frontier must lie in [0, 1], got {self.standup_frontier}")
@@ -242,11 +247,19 @@ class LocoManipEnv(VecEnv):
                                          f"spawn.standup_demos {spawn['standup_demos']}")
 
     def activate_spawn_curriculum(self) -> None:
-        """Training only (train.py): resets draw from the stand-up demos until the curriculum's end; every env
-        is reset now so that the first episodes follow it too. Does nothing without `spawn.standup_demos`."""
-        if self.standup_demos is not None:
+        """Training only (train.py): resets draw from the stand-up demos until the curriculum's end, and the
+        spawn's joint deviation grows over `spawn.joint_deviation_curriculum`; every env is reset now so that
+        the first episodes follow them too. Does nothing when neither is configured."""
+        if self.standup_demos is not None or self.joint_deviation_curriculum is not None:
             self.spawn_curriculum_active = True
             self.reset()
+
+    def joint_deviation_scale(self) -> float:
+        """Factor on Table 3's spawn joint deviation: 1 unless training follows a joint-deviation curriculum."""
+        if not self.spawn_curriculum_active or self.joint_deviation_curriculum is None:
+            return 1.0
+        return curriculum_progress(self.common_step_counter // self.steps_per_iteration,
+                                   *self.joint_deviation_curriculum)
 
     def spawn_curriculum_progress(self) -> float | None:
         """How far back into the demos resets reach now (0..1), 1 from the curriculum's end on; None when the
@@ -370,7 +383,10 @@ class LocoManipEnv(VecEnv):
         if self.schedule["enabled"]:
             log["Metrics/reward_schedule_scale"] = self.schedule_scale
         if self.spawn_curriculum_active:
-            log["Metrics/spawn_curriculum_progress"] = self.spawn_curriculum_progress()
+            if self.standup_demos is not None:
+                log["Metrics/spawn_curriculum_progress"] = self.spawn_curriculum_progress()
+            if self.joint_deviation_curriculum is not None:
+                log["Metrics/spawn_joint_deviation_scale"] = self.joint_deviation_scale()
         extras = {"time_outs": torch.from_numpy(time_outs & ~terminated).to(self.device), "log": log}
         return (self._obs, torch.from_numpy(rewards.astype(np.float32)).to(self.device),
                 torch.from_numpy(dones).to(self.device, torch.long), extras)
@@ -541,7 +557,7 @@ class LocoManipEnv(VecEnv):
         # Lower the robot until its lowest wheel is `clearance` above the floor.
         lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
         self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
-        progress = self.spawn_curriculum_progress()
+        progress = self.spawn_curriculum_progress() if self.standup_demos is not None else None
         if progress is not None and self.common_step_counter // self.steps_per_iteration < self.standup_curriculum[1]:
             self._spawn_from_demos(ids, progress)
         self.sim.forward(ids)
@@ -569,7 +585,7 @@ class LocoManipEnv(VecEnv):
         """(n, 16) spawn poses plus Table 3's deviation, clipped to the joint ranges."""
         rand = self.env_cfg["randomization"]
         deviation = uniform_mean_range(self.rng, rand["joint_deviation"], (spawn_pose.shape[0], self.num_actions))
-        joints = spawn_pose + deviation
+        joints = spawn_pose + self.joint_deviation_scale() * deviation
         return np.where(self.act_limited, np.clip(joints, self.act_range[:, 0], self.act_range[:, 1]), joints)
 
     # ------------------------------------------------------------------ visualisation (play.py)
