@@ -133,3 +133,25 @@ def test_the_searched_script_stands_the_robot_up_from_four_wheels():
     stood = ~np.isnan(rec.stood_at)
     assert stood.mean() >= 0.4, probe.summarize(rec, env.step_dt)  # 73% of 1024 spawns (docs/results/standing.md)
     assert np.nanmax(rec.stood_at) < 1.4
+
+
+def test_training_follows_the_curriculum_and_the_benchmark_reads_the_run(tmp_path, capsys):
+    """train.py turns the curriculum on (its progress is logged); standup_from_states runs the checkpoint."""
+    import csv
+
+    from curiosity_rl import train as T
+    from tests.test_train import TINY
+
+    overlay = Path(__file__).resolve().parents[1] / "experiments" / "ablations" / "standup_curriculum.yaml"
+    assert T.main(["--run-dir", str(tmp_path), *TINY, "--task", "push_door", "--max-iterations", "2",
+                   "--overlay", str(overlay), "--set", "env.spawn.standup_curriculum=[0,4]"]) == 0
+    run = tmp_path / "push_door" / "curiosity_cw100_seed0"
+    rows = list(csv.DictReader(open(run / "metrics.csv")))
+    # the mean over an iteration's 4 steps; like the reward schedule, the count moves on at its last step
+    assert [float(r["Metrics/spawn_curriculum_progress"]) for r in rows] == [0.0625, 0.3125]
+    capsys.readouterr()
+    bench = load_benchmark("standup_from_states")
+    assert bench.main(["--run", str(run), "--envs", "4", "--horizon", "0.1", "--fractions", "0", "1"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report["starts"]) == {"paper spawn", "demo 0", "demo 1"}
+    assert report["starts"]["demo 1"]["stood"] == 1.0  # the stood-up states stand on their first step
