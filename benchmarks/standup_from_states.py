@@ -23,16 +23,13 @@ from curiosity_rl.rollout import open_rollout
 
 
 def stand_counts(env, policy, horizon_s: float, demo_fraction: float | None) -> dict:
-    cos = np.cos(np.deg2rad(float(env.env_cfg["rewards"]["standing_fraction_upright_deg"])))
-    height = float(env.env_cfg["rewards"]["standing_fraction_height"])
     alive = np.ones(env.num_envs, dtype=bool)
     stood = np.zeros(env.num_envs, dtype=bool)
     standing_now = np.zeros(env.num_envs, dtype=bool)
 
     def observe(env, state, terminations, time_outs, done_ids):
         nonlocal standing_now
-        standing_now = ((state["base_x_up"] > cos) & (state["base_height"] > height)
-                        & ~state["robot_contacts"].any(axis=1))
+        standing_now = env._standing(state)
         stood[alive & standing_now] = True
         alive[done_ids] = False
 

@@ -113,14 +113,13 @@ class StandUpRecorder:
         self.standing_steps = np.zeros(n, dtype=int)
         self.end_reason = np.array([""] * n, dtype=object)
         self.step = 0
-        cos = np.cos(np.deg2rad(float(env.env_cfg["rewards"]["standing_fraction_upright_deg"])))
-        self.cos, self.height = cos, float(env.env_cfg["rewards"]["standing_fraction_height"])
+        # For the closeness score; whether a robot stands is the env's own test (the training metric's).
+        self.cos, self.height = env._standing_cos, env._standing_height
 
     def __call__(self, env, state, terminations, time_outs, done_ids) -> None:
         self.step += 1
         live = self.alive
-        standing = ((state["base_x_up"] > self.cos) & (state["base_height"] > self.height)
-                    & ~state["robot_contacts"].any(axis=1))
+        standing = env._standing(state)
         first = live & standing & np.isnan(self.stood_at)
         self.stood_at[first] = self.step * env.step_dt
         self.standing_steps[live & standing] += 1

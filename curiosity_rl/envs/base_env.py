@@ -171,7 +171,7 @@ class LocoManipEnv(VecEnv):
     def _apply_schedule(self) -> None:
         if not self.schedule["enabled"]:
             return
-        self.schedule_scale = schedule_scale(self.common_step_counter // self.steps_per_iteration, self.schedule)
+        self.schedule_scale = schedule_scale(self._learning_iteration(), self.schedule)
         for group in self.schedule["groups"]:
             self.rewards.set_group_scale(group, self.schedule_scale)
 
@@ -228,16 +228,8 @@ class LocoManipEnv(VecEnv):
         turns them on (activate_spawn_curriculum)."""
         self.spawn_curriculum_active = False
         self.standup_demos = None
-        start, end = (int(v) for v in spawn["standup_curriculum"])
-        if not 0 <= start < end:
-            raise ValueError(f"spawn.standup_curriculum must be [start, end] iterations with 0 <= start < end, "
-                             f"got {spawn['standup_curriculum']}")
-        self.standup_curriculum = (start, end)
-        start, end = (int(v) for v in spawn["joint_deviation_curriculum"])
-        if not (0 <= start < end or start == end == 0):
-            raise ValueError(f"spawn.joint_deviation_curriculum must be [start, end] iterations with 0 <= start < end, "
-                             f"or [0, 0] (off), got {spawn['joint_deviation_curriculum']}")
-        self.joint_deviation_curriculum = (start, end) if end > 0 else None
+        self.standup_curriculum = self._iteration_window(spawn, "standup_curriculum", allow_off=False)
+        self.joint_deviation_curriculum = self._iteration_window(spawn, "joint_deviation_curriculum", allow_off=True)
         self.standup_frontier = float(spawn["standup_frontier"])
         if not 0.0 <= self.standup_frontier <= 1.0:
             raise ValueError(f"spawn.standup_frontier must lie in [0, 1], got {self.standup_frontier}")
@@ -245,6 +237,22 @@ class LocoManipEnv(VecEnv):
             self.standup_demos = StandUpDemos.load(spawn["standup_demos"])
             self.standup_demos.check_env(7 + len(C.ACTUATED_JOINTS), 6 + len(C.ACTUATED_JOINTS), self.step_dt,
                                          f"spawn.standup_demos {spawn['standup_demos']}")
+
+    @staticmethod
+    def _iteration_window(spawn: dict, key: str, allow_off: bool) -> tuple[int, int] | None:
+        """spawn.<key> as (start, end) learning iterations, 0 <= start < end; [0, 0] is None when allowed."""
+        start, end = (int(v) for v in spawn[key])
+        if allow_off and start == end == 0:
+            return None
+        if not 0 <= start < end:
+            off = ", or [0, 0] (off)" if allow_off else ""
+            raise ValueError(f"spawn.{key} must be [start, end] iterations with 0 <= start < end{off}, "
+                             f"got {spawn[key]}")
+        return start, end
+
+    def _learning_iteration(self) -> int:
+        """The learning iteration the env is in, counted in policy steps (set on resume)."""
+        return self.common_step_counter // self.steps_per_iteration
 
     def activate_spawn_curriculum(self) -> None:
         """Training only (train.py): resets draw from the stand-up demos until the curriculum's end, and the
@@ -258,15 +266,14 @@ class LocoManipEnv(VecEnv):
         """Factor on Table 3's spawn joint deviation: 1 unless training follows a joint-deviation curriculum."""
         if not self.spawn_curriculum_active or self.joint_deviation_curriculum is None:
             return 1.0
-        return curriculum_progress(self.common_step_counter // self.steps_per_iteration,
-                                   *self.joint_deviation_curriculum)
+        return curriculum_progress(self._learning_iteration(), *self.joint_deviation_curriculum)
 
     def spawn_curriculum_progress(self) -> float | None:
         """How far back into the demos resets reach now (0..1), 1 from the curriculum's end on; None when the
         curriculum is off."""
         if not self.spawn_curriculum_active:
             return None
-        return curriculum_progress(self.common_step_counter // self.steps_per_iteration, *self.standup_curriculum)
+        return curriculum_progress(self._learning_iteration(), *self.standup_curriculum)
 
     @staticmethod
     def _scope_is_narrowed(ecfg: dict) -> bool:
@@ -557,9 +564,9 @@ class LocoManipEnv(VecEnv):
         # Lower the robot until its lowest wheel is `clearance` above the floor.
         lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
         self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
-        progress = self.spawn_curriculum_progress() if self.standup_demos is not None else None
-        if progress is not None and self.common_step_counter // self.steps_per_iteration < self.standup_curriculum[1]:
-            self._spawn_from_demos(ids, progress)
+        if (self.spawn_curriculum_active and self.standup_demos is not None
+                and self._learning_iteration() < self.standup_curriculum[1]):
+            self._spawn_from_demos(ids, self.spawn_curriculum_progress())
         self.sim.forward(ids)
 
         self.actions[ids] = 0.0
