@@ -125,8 +125,10 @@ class EpisodeRecorder:
                 record |= {"max_hinge_rad": float(self.max_hinge[sim]), "final_hinge_rad": float(state["q_hinge"][sim]),
                            "max_handle_rad": float(self.max_handle[sim]), "unlocked": bool(env.unlocked[sim])}
             elif self.task_kind == "package":
+                dx, dy = state["package_pos"][sim, :2] - env.package_start[sim]
                 record |= {"max_package_shift_m": float(self.max_package_shift[sim]),
-                           "final_package_bin_m": float(state["package_bin_dist"][sim])}
+                           "final_package_bin_m": float(state["package_bin_dist"][sim]),
+                           "final_package_dx_m": float(dx), "final_package_dy_m": float(dy)}
             if sim in self.contact_envs:
                 for label, counts in self.touch_steps.items():
                     record[f"touch_{label}"] = float(counts[sim] / max(1.0, self.steps[sim]))
@@ -175,6 +177,8 @@ def summary(recorder: EpisodeRecorder) -> str:
                   f"angle: median {np.median(hinge):.2f} rad, >= 0.5 rad in {np.mean(hinge >= 0.5):.1%}, "
                   f">= 1.5 rad in {np.mean(hinge >= 1.5):.1%}; final angle in [1.5, 2.1] in "
                   f"{np.mean((final > 1.5) & (final < 2.1)):.1%}"]
+    if recorder.task_kind == "package":
+        lines += ["", package_summary(records)]
     touch = sorted({k for r in records for k in r if k.startswith("touch_")})
     sampled = [r for r in records if touch and touch[0] in r]
     if sampled:
@@ -182,6 +186,22 @@ def summary(recorder: EpisodeRecorder) -> str:
         for key in touch:
             values = [r.get(key, 0.0) for r in sampled]
             lines.append(f"  {key[6:]:<20} {np.mean(values):.3f} (any contact in {np.mean(np.array(values) > 0):.1%})")
+    return "\n".join(lines)
+
+
+def package_summary(records: list[dict]) -> str:
+    """Where the package went: its largest shift and its final offset from where it started (x away from the
+    robot's side of the table, y < 0 towards the bin), split by how the episode ended."""
+    shift = np.array([r["max_package_shift_m"] for r in records])
+    lines = [f"package: largest shift median {np.median(shift):.3f} m (10-90%: {np.percentile(shift, 10):.3f}-"
+             f"{np.percentile(shift, 90):.3f}); final offset from its start (dx, dy), median [10%, 90%]:"]
+    for end in sorted({r["end"] for r in records}):
+        group = [r for r in records if r["end"] == end]
+        dx = np.array([r["final_package_dx_m"] for r in group])
+        dy = np.array([r["final_package_dy_m"] for r in group])
+        lines.append(f"  {end:<34} n {len(group):4d}  dx {np.median(dx):+.2f} [{np.percentile(dx, 10):+.2f}, "
+                     f"{np.percentile(dx, 90):+.2f}]  dy {np.median(dy):+.2f} [{np.percentile(dy, 10):+.2f}, "
+                     f"{np.percentile(dy, 90):+.2f}]  dy < -0.2 (bin side) {np.mean(dy < -0.2):.0%}")
     return "\n".join(lines)
 
 

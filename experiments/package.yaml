@@ -18,6 +18,8 @@ env:
     fov_enabled: false
   terminations:
     package_unsupported: true    # A.1: the package must touch the table or a front wheel, except near the bin
+    package_unsupported_grace_s: 0.0   # s it may stay unsupported before the episode ends (0: the paper's
+                                 # instant check; experiments/ablations/package_support_grace.yaml: 0.1)
     collision_parts: [base, hip, thigh]   # issue 12: a shank touching the world (package, table, bin, floor)
                                  # is penalised (part_contact) instead of ending the episode; with the doors'
                                  # scope seed 1 found 0-3% (its commonest terminating contact: a front shank

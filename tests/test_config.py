@@ -94,7 +94,8 @@ class TestFiles:
     def test_every_overlay_applies_to_its_tasks_and_only_those(self, overlay):
         door_only = ("ablations/handle_35mm.yaml", "ablations/oracle_hinge_guidance.yaml", "rewards/dense_door.yaml")
         meant_for = (["push_door", "pull_door"] if overlay in door_only
-                     else ["package"] if overlay == "rewards/dense_package.yaml" else ["push_door", "pull_door", "package"])
+                     else ["package"] if overlay in ("rewards/dense_package.yaml", "ablations/package_support_grace.yaml")
+                     else ["push_door", "pull_door", "package"])
         for task in ("push_door", "pull_door", "package"):
             if task in meant_for:
                 load_task_config(task, overlays=[overlay])

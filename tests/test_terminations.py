@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import torch
 
+from curiosity_rl.config import ConfigError
 from curiosity_rl.envs import constants as C
 
 from tests.conftest import quadruped_env
@@ -51,6 +52,35 @@ class TestTerminations:
         _, _, dones, extras = _step(env)  # contact sensors lag one substep of the four
         assert dones.tolist() == [1, 0, 0, 0]
         assert extras["log"]["Episode_Termination/package_unsupported"] == 1.0
+
+    def test_package_unsupported_grace_period(self):
+        """With a 0.1 s grace (5 policy steps) a package in the air ends the episode at its sixth unsupported
+        step, and a package back on the table restarts the count."""
+        env = quadruped_env("package", 2, seed=0, noise={"enabled": False},
+                            terminations={"package_unsupported_grace_s": 0.1})
+        assert env.unsupported_grace_steps == 5
+        pk = env.package_qadr
+
+        def lift(e):  # env 0's package held 1 m up beside the table, far from the bin
+            e.qpos[0, pk: pk + 7] = [0.8, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+            e.qvel[0, env.package_dadr: env.package_dadr + 6] = 0.0
+
+        for step in range(5):
+            lift(env)
+            _, _, dones, _ = _step(env)
+            assert not dones.any(), step
+            assert env.unsupported_steps[0] == step + 1 and env.unsupported_steps[1] == 0
+        lift(env)
+        _, _, dones, extras = _step(env)
+        assert dones.tolist() == [1, 0] and extras["log"]["Episode_Termination/package_unsupported"] == 1.0
+        assert env.unsupported_steps[0] == 0  # reset with the episode
+
+    def test_package_grace_must_be_seconds(self):
+        for bad in (-0.1, 2.0):
+            with pytest.raises(ValueError, match=r"package_unsupported_grace_s must be a number of seconds in \[0, 1\]"):
+                quadruped_env("package", 1, seed=0, terminations={"package_unsupported_grace_s": bad})
+        with pytest.raises(ConfigError, match="package_unsupported_grace_s' expects"):  # the config's type check
+            quadruped_env("package", 1, seed=0, terminations={"package_unsupported_grace_s": "0.1s"})
 
     def test_package_on_table_is_supported(self, package_env):
         for _ in range(25):

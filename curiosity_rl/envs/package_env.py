@@ -88,7 +88,7 @@ class PackageEnv(LocoManipEnv):
         "dense_package_bin": RewardTerm(dense_package_bin, "dense"),
     }
     randomization_keys = {"package_mass": None, "package_xy": None, "bin_xy": None}  # xy: x and y alike
-    task_config_keys = {"task": ("package",), "terminations": ("package_unsupported",)}
+    task_config_keys = {"task": ("package",), "terminations": ("package_unsupported", "package_unsupported_grace_s")}
     ood_sweeps = {**LocoManipEnv.ood_sweeps, "package_bin": PACKAGE_BIN_SWEEP}
     # The paper's 4.1, A.3.1, Figs. 4 and 8.
     paper_results = {"package": {"curiosity": "best policy 99%", "dense": "not learned",
@@ -124,6 +124,15 @@ class PackageEnv(LocoManipEnv):
         self.bin_y_limit = (side, table_centre[1] + side * (table_top.size[1] + float(floor.size[1])))
         self.body_pos = self.sim.expand("body_pos")
         self.package_start = np.zeros((self.num_envs, 2))
+        self.unsupported_grace_steps = self._grace_steps(self.env_cfg["terminations"]["package_unsupported_grace_s"])
+        self.unsupported_steps = np.zeros(self.num_envs, dtype=np.int64)  # consecutive, away from the bin
+
+    def _grace_steps(self, grace_s) -> int:
+        """Policy steps the package may stay unsupported before the episode ends (0: ends at the first)."""
+        if isinstance(grace_s, bool) or not isinstance(grace_s, (int, float)) or not 0 <= grace_s <= 1:
+            raise ValueError(f"env.terminations.package_unsupported_grace_s must be a number of seconds in "
+                             f"[0, 1], got {grace_s!r}")
+        return int(round(float(grace_s) / self.step_dt))
 
     def _task_randomize_model(self, ids: np.ndarray) -> None:
         rand = self.env_cfg["randomization"]
@@ -140,6 +149,7 @@ class PackageEnv(LocoManipEnv):
         qpos[:, self.package_qadr: self.package_qadr + 2] = np.clip(
             self.package_qpos0[:2] + offset, self.table_top_xy[0], self.table_top_xy[1])
         self.package_start[ids] = qpos[:, self.package_qadr: self.package_qadr + 2]
+        self.unsupported_steps[ids] = 0
 
     def _bin_offsets(self, package_pos: np.ndarray) -> np.ndarray:
         return package_pos - self.site_xpos[:, self.sites[C.BIN_SITE]]
@@ -182,5 +192,9 @@ class PackageEnv(LocoManipEnv):
     def _task_terminations(self, state: dict) -> dict:
         if not self.env_cfg["terminations"]["package_unsupported"]:
             return {}
-        # A.1: the package must touch the table or a front wheel, except close to the bin.
-        return {"package_unsupported": ~state["package_supported"] & ~state["package_near_bin"]}
+        # A.1: the package must touch the table or a front wheel, except close to the bin. With a grace period
+        # only a stretch longer than it ends the episode: a package knocked by a wheel hops on the table
+        # for one or two steps (docs/env.md, "Package termination").
+        unsupported = ~state["package_supported"] & ~state["package_near_bin"]
+        self.unsupported_steps = np.where(unsupported, self.unsupported_steps + 1, 0)
+        return {"package_unsupported": self.unsupported_steps > self.unsupported_grace_steps}
