@@ -19,6 +19,7 @@ import torch
 from curiosity_rl import run_dir as R
 from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError
 from curiosity_rl.csv_logging import CsvLogWriter, ProgressLogger
+from curiosity_rl.distributed import apply_to_config, current_rank, rank_device
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.registry import load_config
 
@@ -61,38 +62,45 @@ def train(args: argparse.Namespace) -> Path:
     if args.task not in REGISTRY:
         raise ValueError(f"unknown task {args.task!r}; known tasks: {sorted(REGISTRY)}")
     cfg = resolve_config(args)
-    run_dir = R.run_path(args.run_dir, args.task, args.reward, cfg)
-    checkpoint = R.check_run_dir(run_dir, cfg, args.resume)
+    rank = current_rank()
+    run_dir = R.run_path(args.run_dir, args.task, args.reward, cfg)  # named by the launch's seed, for every rank
+    device = rank_device(args.device or cfg["run"]["device"], rank, torch.cuda.is_available())
+    if rank.writes:
+        checkpoint = R.check_run_dir(run_dir, cfg, args.resume)
+    else:  # rank 0 checks and writes the run directory; the others only read the checkpoint to resume from
+        checkpoint = R.latest_checkpoint(run_dir) if args.resume and run_dir.exists() else None
+    cfg = apply_to_config(cfg, rank)
 
     from rsl_rl.runners import OnPolicyRunner  # import here: keeps `--help` fast
 
     torch.set_num_threads(int(cfg["run"]["torch_threads"]))
     torch.manual_seed(int(cfg["env"]["seed"]))
-    device = args.device or cfg["run"]["device"]
     # The env and the runner are built before anything is written: a config they refuse leaves no run
     # directory behind that a corrected command would then have to --resume.
     env = make(args.task, cfg=cfg, device="cpu")
     train_cfg = R.runner_cfg(cfg)
     runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=device)  # its logger is replaced below
-    R.write_config(run_dir, cfg)
-    writer_probe = CsvLogWriter(str(run_dir))
+    if rank.writes:
+        R.write_config(run_dir, cfg)
+    writer_probe = CsvLogWriter(str(run_dir)) if rank.writes else None
     start = 0
     if checkpoint is not None:
         runner.load(str(checkpoint), map_location=device)
         start = runner.current_learning_iteration + 1
-        dropped = writer_probe.truncate_after(runner.current_learning_iteration)
+        dropped = writer_probe.truncate_after(runner.current_learning_iteration) if writer_probe else 0
         print(f"resuming {run_dir} from {checkpoint.name} at iteration {start}"
               + (f" ({dropped} metrics rows after that checkpoint were dropped)" if dropped else ""))
         runner.current_learning_iteration = start
         env.set_learning_iteration(start)
     elif args.resume:  # the run stopped before its first checkpoint: start it again from iteration 0
-        dropped = writer_probe.truncate_after(-1)
+        dropped = writer_probe.truncate_after(-1) if writer_probe else 0
         print(f"resuming {run_dir}: no checkpoint yet, starting at iteration 0"
               + (f" ({dropped} metrics rows of the lost attempt were dropped)" if dropped else ""))
     env.activate_spawn_curriculum()  # training resets may follow spawn.standup_demos; evaluation never does
-    runner.logger = ProgressLogger(str(run_dir), train_cfg, env.cfg, env.num_envs, runner.is_distributed,
-                                   runner.gpu_world_size, runner.gpu_global_rank, device,
-                                   label=f"[{args.task} {run_dir.name}]", wall_offset_s=writer_probe.last_wall_s())
+    runner.logger = ProgressLogger(str(run_dir), train_cfg, env.cfg, env.num_envs, rank.distributed,
+                                   rank.world_size, rank.rank, device,  # ranks > 0 neither log nor save
+                                   label=f"[{args.task} {run_dir.name}]",
+                                   wall_offset_s=writer_probe.last_wall_s() if writer_probe else 0.0)
     total = int(cfg["run"]["max_iterations"])
     remaining = total - start
     if remaining <= 0:
@@ -105,13 +113,15 @@ def train(args: argparse.Namespace) -> Path:
             runner.learn(num_learning_iterations=remaining,
                          init_at_random_ep_len=bool(cfg["run"]["init_at_random_ep_len"]))
         except KeyboardInterrupt:
-            path = R.checkpoint_path(run_dir, runner.current_learning_iteration)
-            runner.save(str(path))
-            print(f"interrupted: saved {path.name}; continue with --resume", file=sys.stderr)
+            if rank.writes:
+                path = R.checkpoint_path(run_dir, runner.current_learning_iteration)
+                runner.save(str(path))
+                print(f"interrupted: saved {path.name}; continue with --resume", file=sys.stderr)
             raise
         finally:
             signal.signal(signal.SIGTERM, previous)
-    runner.export_policy_to_onnx(str(run_dir), R.POLICY_FILE)
+    if rank.writes:
+        runner.export_policy_to_onnx(str(run_dir), R.POLICY_FILE)
     return run_dir
 
 

@@ -179,3 +179,67 @@ class TestSchedule:
         assert env.rewards.group_scale == {"task": 1.0, "standing": 0.1, "shaping": 0.1, "dense": 1.0}
         env.set_learning_iteration(1250)
         assert env.rewards.group_scale["standing"] == pytest.approx(0.55)
+
+
+class TestTorchrun:
+    """curiosity_rl.distributed: what each torchrun rank does. The NCCL process group itself needs GPUs."""
+
+    def test_rank_from_torchrun_variables(self):
+        from curiosity_rl.distributed import Rank, current_rank
+
+        assert current_rank({}) == Rank() and not Rank().distributed and Rank().writes
+        r = current_rank({"WORLD_SIZE": "4", "RANK": "3", "LOCAL_RANK": "1", "LOCAL_WORLD_SIZE": "2"})
+        assert (r.world_size, r.rank, r.local_rank, r.local_world_size) == (4, 3, 1, 2) and not r.writes
+        with pytest.raises(ValueError, match="WORLD_SIZE='two' is not an integer"):
+            current_rank({"WORLD_SIZE": "two"})
+        with pytest.raises(ValueError, match="inconsistent torchrun variables"):
+            current_rank({"WORLD_SIZE": "2", "RANK": "2", "LOCAL_RANK": "0"})
+
+    def test_device_seed_and_threads_per_rank(self):
+        from curiosity_rl.distributed import Rank, apply_to_config, rank_device
+
+        one, second = Rank(), Rank(world_size=2, rank=1, local_rank=1, local_world_size=2)
+        assert rank_device("cpu", one, False) == "cpu"
+        assert rank_device("cuda", second, True) == "cuda:1"
+        with pytest.raises(ValueError, match="pass --profile gpu"):
+            rank_device("cpu", second, True)
+        with pytest.raises(ValueError, match="needs CUDA"):
+            rank_device("cuda", second, False)
+        cfg = {"env": {"seed": 5, "sim": {"nthread": 0}}}
+        assert apply_to_config(cfg, one)["env"] == {"seed": 5, "sim": {"nthread": 0}}
+        out = apply_to_config(cfg, second)["env"]
+        assert out["seed"] == 6 and out["sim"]["nthread"] >= 1
+
+    def test_torchrun_without_a_gpu_is_refused_before_anything_is_written(self, tmp_path, capsys, monkeypatch):
+        monkeypatch.setenv("WORLD_SIZE", "2")
+        monkeypatch.setenv("RANK", "0")
+        monkeypatch.setenv("LOCAL_RANK", "0")
+        assert _run(tmp_path, "--task", "push_door", "--max-iterations", "1") == 2
+        assert "pass --profile gpu" in capsys.readouterr().err
+        assert _run(tmp_path, "--task", "push_door", "--max-iterations", "1", "--device", "cuda") == 2
+        assert "needs CUDA" in capsys.readouterr().err
+        assert not (tmp_path / "push_door").exists()
+
+    def test_only_rank_zero_touches_the_run_directory(self, tmp_path, monkeypatch):
+        """Rank 1 of a (faked, single-process) launch trains but writes nothing; rank 0 then writes the run."""
+        from rsl_rl.runners import OnPolicyRunner
+
+        monkeypatch.setattr(T, "rank_device", lambda device, rank, cuda: "cpu")
+        monkeypatch.setattr(OnPolicyRunner, "_configure_multi_gpu", _single_process_multi_gpu)
+        monkeypatch.setenv("WORLD_SIZE", "2")
+        monkeypatch.setenv("LOCAL_RANK", "1")
+        monkeypatch.setenv("RANK", "1")
+        assert _run(tmp_path, "--task", "push_door", "--seed", "3", "--max-iterations", "2") == 0
+        assert not (tmp_path / "push_door").exists()
+        monkeypatch.setenv("LOCAL_RANK", "0")
+        monkeypatch.setenv("RANK", "0")
+        assert _run(tmp_path, "--task", "push_door", "--seed", "3", "--max-iterations", "2") == 0
+        run = tmp_path / "push_door" / "curiosity_cw100_seed3"  # named by the launch's seed, not seed + rank
+        assert len(_rows(run)) == 2 and (run / "model_1.pt").exists()
+        assert yaml.safe_load((run / "config.yaml").read_text())["env"]["seed"] == 3
+
+
+def _single_process_multi_gpu(runner) -> None:
+    runner.gpu_world_size, runner.is_distributed = 1, False
+    runner.gpu_local_rank = runner.gpu_global_rank = 0
+    runner.cfg["multi_gpu"] = None
