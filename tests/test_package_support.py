@@ -39,3 +39,21 @@ def test_rollout_of_a_random_policy_runs(tmp_path, capsys):
     for _ in range(30):
         obs, *_ = env.step(policy(obs))
     assert rec.current.shape == (4,) and all(n >= 1 for n in rec.lengths)
+
+
+def test_termination_recorder_reads_the_package_where_the_termination_fires():
+    import torch
+
+    from curiosity_rl.rollout import open_rollout
+
+    env, _, _ = open_rollout(None, "package", 2, 0, None, random=True, overrides=["env.sim.nthread=1"])
+    rec = probe.TerminationRecorder(env)
+    env.step_observers.append(rec)
+    env.reset()
+    pk = env.package_qadr
+    env.qpos[0, pk: pk + 3] = [0.8, 1.0, 1.0]  # env 0's package in the air beside the table, far from the bin
+    env.step(torch.zeros(2, env.num_actions))
+    assert rec.finished.tolist() == [True, False] and len(rec.rows) == 1
+    height, vz, vxy = rec.rows[0]
+    assert height > 0.1 and vz < 0.0 and rec.touching == {"nothing": 1}
+    assert "1 ended by the package termination" in probe.termination_report(rec, 2)
