@@ -75,6 +75,24 @@ class TestTerminations:
         assert dones.tolist() == [1, 0] and extras["log"]["Episode_Termination/package_unsupported"] == 1.0
         assert env.unsupported_steps[0] == 0  # reset with the episode
 
+    def test_package_grace_does_not_cover_a_toss_into_the_near_bin_zone(self):
+        """A package that leaves the table away from the bin and flies into the near-bin zone still ends the
+        episode when the grace runs out; one that is let go inside the zone does not."""
+        env = quadruped_env("package", 2, seed=0, noise={"enabled": False},
+                            terminations={"package_unsupported_grace_s": 0.1})
+        pk, dof = env.package_qadr, env.package_dadr
+        bin_xy = env.site_xpos[0, env.sites["bin_site"], :2]
+        far = [0.8, 1.0, 1.5, 1.0, 0.0, 0.0, 0.0]                                     # beside the table
+        above_bin = [bin_xy[0], bin_xy[1], 1.5, 1.0, 0.0, 0.0, 0.0]                   # inside the zone
+        ends = []
+        for step in range(6):
+            env.qpos[0, pk: pk + 7] = far if step < 2 else above_bin  # env 0: unsupported, then tossed in
+            env.qpos[1, pk: pk + 7] = above_bin                       # env 1: let go above the bin
+            env.qvel[:, dof: dof + 6] = 0.0
+            _, _, dones, _ = _step(env)
+            ends.append(dones.tolist())
+        assert ends == [[0, 0]] * 5 + [[1, 0]]
+
     def test_package_grace_must_be_seconds(self):
         for bad in (-0.1, 2.0):
             with pytest.raises(ValueError, match=r"package_unsupported_grace_s must be a number of seconds in \[0, 1\]"):

@@ -194,7 +194,8 @@ class PackageEnv(LocoManipEnv):
             return {}
         # A.1: the package must touch the table or a front wheel, except close to the bin. With a grace period
         # only a stretch longer than it ends the episode: a package knocked by a wheel hops on the table
-        # for one or two steps (docs/env.md, "Package termination").
-        unsupported = ~state["package_supported"] & ~state["package_near_bin"]
+        # for one or two steps (docs/env.md, "Terminations"). A stretch that began away from the bin goes on
+        # counting inside the near-bin zone, so the grace does not let the package be tossed into the zone.
+        unsupported = ~state["package_supported"] & (~state["package_near_bin"] | (self.unsupported_steps > 0))
         self.unsupported_steps = np.where(unsupported, self.unsupported_steps + 1, 0)
         return {"package_unsupported": self.unsupported_steps > self.unsupported_grace_steps}
