@@ -135,6 +135,8 @@ env:
       joint_vel: 2.5e-4
       action_rate: 1.0e-2
       part_contact: 0.0          # not in the paper: per robot part touching the world that does not terminate
+      termination: 0.0           # not in the paper: -weight x dt once per episode that ends early (legged_gym's
+                                 # termination term); a shaping term, so A.1's schedule scales it
 
 # RND (paper 2.1, 3.3, 4.1 "RND Evaluation"): target 1 hidden layer of 5, predictor 2 of 5, 1 output;
 # curiosity-state normalisation on, reward normalisation off. rsl_rl multiplies the weight by step_dt.

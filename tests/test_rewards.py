@@ -102,7 +102,7 @@ class TestManager:
         table = R.reward_table(P.PackageEnv.reward_terms)
         assert list(table)[:2] == ["package_delivered", "height"]
         shaping = [name for name, term in table.items() if term.group == "shaping"]
-        assert shaping[-3:] == ["part_contact", "table_contact_force", "package_velocity"]
+        assert shaping[-4:] == ["part_contact", "termination", "table_contact_force", "package_velocity"]
         weights = {name: 1.0 for name in reversed(list(table))}
         assert list(R.RewardManager(weights, table, PARAMS, 0.02, 1).active) == list(table)
 
@@ -155,6 +155,27 @@ class TestEnvRewards:
             rewards[clip] = np.stack([env.step(torch.randn(4, 16, generator=gen) * 3)[1].numpy() for _ in range(5)])
         assert (rewards[False] < 0).any()
         np.testing.assert_allclose(rewards[True], np.maximum(rewards[False], 0.0), rtol=1e-6, atol=1e-9)
+
+    def test_termination_term_charges_the_step_that_ends_early_only(self):
+        """-weight x dt on a step that terminates (here: the base laid on the floor), nothing on a time-out."""
+        from curiosity_rl.envs import make
+
+        env = make("push_door", 2, seed=0, sim={"nthread": 1}, episode_length_s=0.1,
+                   rewards={"weights": {"termination": 50.0}})
+        env.qpos[0, env.base_qadr: env.base_qadr + 7] = [0.0, 0.0, 0.085, 0.0, 1.0, 0.0, 0.0]
+        env.step(torch.zeros(2, 16))
+        assert env.rewards.episode_sums["termination"].tolist() == [0.0, 0.0]  # env 0's episode ended and reset
+        _, _, _, extras = env.step(torch.zeros(2, 16))
+        for _ in range(3):
+            _, _, dones, extras = env.step(torch.zeros(2, 16))
+        assert dones.tolist() == [0, 1] and extras["time_outs"].tolist() == [False, True]
+        assert extras["log"]["Episode_Reward/termination"] == pytest.approx(0.0)
+        env = make("push_door", 2, seed=0, sim={"nthread": 1}, rewards={"weights": {"termination": 50.0}})
+        env.qpos[0, env.base_qadr: env.base_qadr + 7] = [0.0, 0.0, 0.085, 0.0, 1.0, 0.0, 0.0]
+        _, _, dones, extras = env.step(torch.zeros(2, 16))
+        assert dones.tolist() == [1, 0]
+        # The log reports episode sums per second of the episode length (8 s): -50 x 0.02 / 8.
+        assert extras["log"]["Episode_Reward/termination"] == pytest.approx(-50.0 * 0.02 / 8.0)
 
     def test_success_and_episode_sums_logged_at_episode_end(self, door_env):
         env = door_env

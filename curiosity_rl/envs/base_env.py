@@ -366,6 +366,8 @@ class LocoManipEnv(VecEnv):
         state = self._step_state()
         # Per-env task success of this step, before any reset: evaluate.py reads it at episode ends.
         self.step_success = self._task_success(state)
+        terminations = self._terminations(state)  # before the rewards: the termination term reads them
+        state["terminated"] = np.logical_or.reduce(list(terminations.values()))
         rewards = self.rewards.compute(state)
         if self.only_positive_rewards:  # a step's penalties never make ending the episode early pay
             np.maximum(rewards, 0.0, out=rewards)
@@ -373,8 +375,7 @@ class LocoManipEnv(VecEnv):
 
         self.episode_length_buf += 1
         time_outs = (self.episode_length_buf >= self.max_episode_length).cpu().numpy()
-        terminations = self._terminations(state)
-        terminated = np.logical_or.reduce(list(terminations.values())) | unstable
+        terminated = state["terminated"] | unstable
         dones = terminated | time_outs
         log = self._step_log(state, unstable)
         done_ids = np.flatnonzero(dones)

@@ -66,6 +66,12 @@ def part_contact(s: State, p: Params) -> np.ndarray:
     return -s["non_terminating_contacts"].sum(axis=1).astype(float)
 
 
+def termination(s: State, p: Params) -> np.ndarray:
+    # An episode that ends early (any termination; time-outs are not terminations): without it, a robot whose
+    # steps cost more than they pay does best by ending the episode at once (docs/results/package.md, section 4).
+    return -s["terminated"].astype(float)
+
+
 REWARD_GROUPS = ("task", "standing", "shaping", "dense")
 
 
@@ -90,6 +96,7 @@ ROBOT_REWARD_TERMS: dict[str, RewardTerm] = {
     "joint_vel": RewardTerm(joint_vel, "shaping"),
     "action_rate": RewardTerm(action_rate, "shaping"),
     "part_contact": RewardTerm(part_contact, "shaping"),
+    "termination": RewardTerm(termination, "shaping"),
 }
 
 
