@@ -92,7 +92,7 @@ class TerminationRecorder:
                 bodies = m.geom_bodyid[con.geom1], m.geom_bodyid[con.geom2]
                 if env.package_id in bodies:
                     other = con.geom2 if bodies[0] == env.package_id else con.geom1
-                    touched.add(self.partner_name(m, other) if not m.geom(other).name else m.geom(other).name)
+                    touched.add(m.geom(other).name or self.partner_name(m, other))
             self.touching.update(touched or {"nothing"})
 
 
