@@ -219,7 +219,7 @@ train:
     schedule: adaptive
     desired_kl: 0.01
 run:
-  max_iterations: 1000
+  max_iterations: 2000
   device: cpu
   torch_threads: 1
   init_at_random_ep_len: true
