@@ -47,6 +47,14 @@ env:
   spawn:
     clearance: 0.01
     biped_fraction: 1.0
+    standup_demos: ''
+    standup_curriculum:
+    - 0
+    - 1000
+    standup_frontier: 0.0
+    joint_deviation_curriculum:
+    - 0
+    - 0
     quadruped_joint_pos:
       LF_HAA: 0.0
       LF_HFE: 0.4
@@ -127,6 +135,7 @@ env:
     - thigh
     self_collision: true
     package_unsupported: true
+    package_unsupported_grace_s: 0.0
   rewards:
     standing_fraction_upright_deg: 30.0
     standing_fraction_height: 0.8
@@ -142,6 +151,7 @@ env:
       joint_vel: 0.00025
       action_rate: 0.01
       part_contact: 1.0
+      termination: 0.0
       package_delivered: 1.0
       table_contact_force: 1.0e-05
       package_velocity: 0.01
@@ -209,7 +219,7 @@ train:
     schedule: adaptive
     desired_kl: 0.01
 run:
-  max_iterations: 2000
+  max_iterations: 2500
   device: cpu
   torch_threads: 1
   init_at_random_ep_len: true
