@@ -165,8 +165,7 @@ class TestEnvRewards:
         env.qpos[0, env.base_qadr: env.base_qadr + 7] = [0.0, 0.0, 0.085, 0.0, 1.0, 0.0, 0.0]
         env.step(torch.zeros(2, 16))
         assert env.rewards.episode_sums["termination"].tolist() == [0.0, 0.0]  # env 0's episode ended and reset
-        _, _, _, extras = env.step(torch.zeros(2, 16))
-        for _ in range(3):
+        for _ in range(4):
             _, _, dones, extras = env.step(torch.zeros(2, 16))
         assert dones.tolist() == [0, 1] and extras["time_outs"].tolist() == [False, True]
         assert extras["log"]["Episode_Reward/termination"] == pytest.approx(0.0)
