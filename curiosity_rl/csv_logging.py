@@ -99,6 +99,15 @@ def read_metrics(path: str | Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
+def logged_column(path: str | Path, column: str) -> dict[int, float | None]:
+    """{iteration: value} of one metrics.csv column; None where the row has no value (nothing logged then).
+    An absent file gives {}."""
+    if not Path(path).exists():
+        return {}
+    return {int(float(row["iteration"])): (float(row[column]) if row.get(column) not in (None, "") else None)
+            for row in read_metrics(path)}
+
+
 class ProgressLogger(Logger):
     """rsl_rl's Logger with one console line per iteration and a CSV row per iteration."""
 

@@ -18,7 +18,7 @@ import torch
 
 from curiosity_rl import run_dir as R
 from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError
-from curiosity_rl.csv_logging import CsvLogWriter, ProgressLogger
+from curiosity_rl.csv_logging import METRICS_FILE, CsvLogWriter, ProgressLogger, logged_column
 from curiosity_rl.distributed import apply_to_config, current_rank, rank_device
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.registry import load_config
@@ -91,7 +91,8 @@ def train(args: argparse.Namespace) -> Path:
         print(f"resuming {run_dir} from {checkpoint.name} at iteration {start}"
               + (f" ({dropped} metrics rows after that checkpoint were dropped)" if dropped else ""))
         runner.current_learning_iteration = start
-        env.set_learning_iteration(start)
+        # A gated reward schedule replays the logged success of the iterations before `start`.
+        env.set_learning_iteration(start, logged_column(run_dir / METRICS_FILE, "Metrics/success_rate"))
     elif args.resume:  # the run stopped before its first checkpoint: start it again from iteration 0
         dropped = writer_probe.truncate_after(-1) if writer_probe else 0
         print(f"resuming {run_dir}: no checkpoint yet, starting at iteration 0"

@@ -161,6 +161,10 @@ schedule:
   ramp_iterations: 500
   discovery_scale: 0.1
   groups: [standing, shaping]
+  ramp_start_success: null       # not in the paper: a number in (0, 1] gates the ramp, which then starts at the
+                                 # first iteration >= discovery_iterations after which the mean training success
+                                 # of the last ramp_start_window iterations reaches it (envs/rewards.py RewardSchedule)
+  ramp_start_window: 10
 
 # rsl_rl OnPolicyRunner config, in rsl_rl's own schema (obs_groups and algorithm.rnd_cfg are filled in
 # from the rnd section by curiosity_rl.train).

@@ -2,7 +2,9 @@
 
 import csv
 
+import numpy as np
 import pytest
+import torch
 import yaml
 
 from curiosity_rl import train as T
@@ -179,6 +181,85 @@ class TestSchedule:
         assert env.rewards.group_scale == {"task": 1.0, "standing": 0.1, "shaping": 0.1, "dense": 1.0}
         env.set_learning_iteration(1250)
         assert env.rewards.group_scale["standing"] == pytest.approx(0.55)
+
+
+class TestGatedSchedule:
+    """schedule.ramp_start_success: the ramp waits for the training success (an overlay, not the paper)."""
+
+    CFG = {"enabled": True, "discovery_iterations": 3, "ramp_iterations": 4, "discovery_scale": 0.1,
+           "groups": ["standing", "shaping"], "ramp_start_success": 0.5, "ramp_start_window": 2}
+
+    def test_ramp_opens_after_the_window_reaches_the_threshold_and_not_before_the_earliest_start(self):
+        from curiosity_rl.envs.rewards import RewardSchedule
+
+        sched = RewardSchedule(self.CFG)
+        # 1: mean 0.9, but the ramp may start at 3 at the earliest; None (no episode ended) is skipped
+        for iteration, success in enumerate([0.9, 0.9, 0.0, 0.2, None, 0.7]):
+            sched.end_iteration(iteration, success)
+            assert sched.ramp_start is None, iteration
+        sched.end_iteration(6, 0.4)  # window [0.7, 0.4]: mean 0.55
+        assert sched.ramp_start == 7
+        assert [sched.scale(i) for i in (0, 6, 7, 9, 11, 20)] == pytest.approx([0.1, 0.1, 0.1, 0.55, 1.0, 1.0])
+        sched.end_iteration(7, 0.0)  # once open, it stays open
+        assert sched.ramp_start == 7
+
+    def test_earliest_start_and_replay_give_the_live_decision(self):
+        from curiosity_rl.envs.rewards import RewardSchedule
+
+        successes = [0.0, 0.6, 0.6, 0.6, 0.6]
+        live = RewardSchedule(self.CFG)
+        for iteration, success in enumerate(successes):
+            live.end_iteration(iteration, success)
+        assert live.ramp_start == 3  # window full and above at iteration 2, the earliest start is 3
+        resumed = RewardSchedule(self.CFG)
+        resumed.replay(dict(enumerate(successes)), 5)
+        assert resumed.ramp_start == live.ramp_start
+        with pytest.raises(ValueError, match=r"lacks iterations \[2\]"):
+            resumed.replay({0: 0.0, 1: 0.6}, 3)
+
+    def test_ungated_is_the_paper_schedule(self):
+        from curiosity_rl.envs.rewards import RewardSchedule, schedule_scale
+
+        cfg = {**self.CFG, "ramp_start_success": None}
+        sched = RewardSchedule(cfg)
+        assert not sched.gated and sched.ramp_start == 3
+        assert [sched.scale(i) for i in range(9)] == [schedule_scale(i, cfg) for i in range(9)]
+
+    @pytest.mark.parametrize("bad", [0.0, 1.5, "half", True])
+    def test_bad_threshold_names_the_key(self, bad):
+        from curiosity_rl.envs.rewards import RewardSchedule
+
+        with pytest.raises(ValueError, match="schedule.ramp_start_success must be a number in"):
+            RewardSchedule({**self.CFG, "ramp_start_success": bad})
+
+    def test_env_opens_the_ramp_from_its_episodes(self):
+        """Every step ends every episode successfully: the gate opens after iteration 1 (window 2)."""
+        from curiosity_rl.envs import make
+        from curiosity_rl.envs.registry import load_config
+
+        cfg = load_config("package", overrides=[
+            "train.num_steps_per_env=2", "schedule.discovery_iterations=1", "schedule.ramp_start_success=0.5",
+            "schedule.ramp_start_window=2", "schedule.ramp_iterations=2"])
+        env = make("package", 2, seed=0, cfg=cfg)
+        env._task_success = lambda state: np.ones(env.num_envs, dtype=bool)
+        env.max_episode_length = 1  # every step is an episode's last
+        logs = [env.step(torch.zeros(2, 16))[3]["log"] for _ in range(8)]
+        assert [log.get("Metrics/reward_ramp_start") for log in logs] == [None, -1.0, None, 2.0] + [None, 2.0] * 2
+        assert env.reward_schedule.ramp_start == 2
+        assert env.rewards.group_scale["standing"] == pytest.approx(1.0)  # iteration 4 = ramp start + 2
+        resumed = make("package", 2, seed=0, cfg=cfg)
+        resumed.set_learning_iteration(3, {0: 1.0, 1: 1.0, 2: 1.0})
+        assert resumed.reward_schedule.ramp_start == 2
+        assert resumed.rewards.group_scale["standing"] == pytest.approx(0.55)
+        with pytest.raises(ValueError, match="needs the run's logged success"):
+            resumed.set_learning_iteration(3)
+
+    def test_training_resumes_a_gated_run(self, tmp_path):
+        args = ["--task", "package", "--set", "schedule.ramp_start_success=0.5", "--set", "env.episode_length_s=0.1"]
+        assert _run(tmp_path, *args, "--max-iterations", "2") == 0
+        assert _run(tmp_path, *args, "--max-iterations", "3", "--resume") == 0
+        rows = _rows(tmp_path / "package" / "curiosity_cw100_seed0")
+        assert [r["Metrics/reward_ramp_start"] for r in rows] == ["-1.0"] * 3  # no package reaches the bin
 
 
 class TestTorchrun:

@@ -31,7 +31,8 @@ from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torq
 from curiosity_rl.envs.observations import ROBOT_OBS_TERMS, Frames, ObsTerm, in_fov, noise_scale_vector
 from curiosity_rl.envs.ood import POSE_SWEEP, Sweep
 from curiosity_rl.envs.randomization import ROBOT_RANDOMIZATION, check_randomization, uniform_mean_range
-from curiosity_rl.envs.rewards import REWARD_GROUPS, RewardManager, RewardTerm, reward_table, schedule_scale
+from curiosity_rl.envs.rewards import (REWARD_GROUPS, RewardManager, RewardSchedule, RewardTerm, iteration_success,
+                                       reward_table)
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import make_simulation
 from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress
@@ -159,21 +160,44 @@ class LocoManipEnv(VecEnv):
             unknown = sorted(set(self.schedule["groups"]) - set(REWARD_GROUPS))
             if unknown:
                 raise ValueError(f"schedule.groups: unknown groups {unknown}; known groups: {list(REWARD_GROUPS)}")
+        self.reward_schedule = RewardSchedule(self.schedule)
+        self._iteration_success: list[float] = []  # this iteration's per-step success fractions (the gate's input)
         self.steps_per_iteration = int(self.cfg.get("train", {}).get("num_steps_per_env", 24))
         self.common_step_counter = 0  # policy steps since the start of training (set on resume)
         self._apply_schedule()
 
-    def set_learning_iteration(self, iteration: int) -> None:
-        """Continue the reward schedule from a learning iteration (on resume)."""
+    def set_learning_iteration(self, iteration: int, logged_success: dict[int, float | None] | None = None) -> None:
+        """Continue the reward schedule from a learning iteration (on resume). A gated schedule
+        (schedule.ramp_start_success) replays the run's logged success {iteration: Metrics/success_rate}."""
         self.common_step_counter = int(iteration) * self.steps_per_iteration
+        self._iteration_success = []
+        if self.reward_schedule.gated:
+            if logged_success is None:
+                raise ValueError("a gated reward schedule (schedule.ramp_start_success) needs the run's logged "
+                                 "success to resume from")
+            self.reward_schedule.replay(logged_success, int(iteration))
         self._apply_schedule()
 
     def _apply_schedule(self) -> None:
         if not self.schedule["enabled"]:
             return
-        self.schedule_scale = schedule_scale(self._learning_iteration(), self.schedule)
+        self.schedule_scale = self.reward_schedule.scale(self._learning_iteration())
         for group in self.schedule["groups"]:
             self.rewards.set_group_scale(group, self.schedule_scale)
+
+    def _end_schedule_step(self, log: dict) -> None:
+        """Feed a gated schedule this step's success; at an iteration's last step, close the iteration."""
+        if not self.reward_schedule.gated:
+            return
+        if "Metrics/success_rate" in log:
+            self._iteration_success.append(log["Metrics/success_rate"])
+        if self.common_step_counter % self.steps_per_iteration == 0:
+            iteration = self.common_step_counter // self.steps_per_iteration - 1
+            self.reward_schedule.end_iteration(iteration, iteration_success(self._iteration_success))
+            self._iteration_success = []
+            # Logged at the iteration's last step only, so that the iteration's mean is the value itself.
+            start = self.reward_schedule.ramp_start
+            log["Metrics/reward_ramp_start"] = -1.0 if start is None else float(start)
 
     def _setup_robot(self, control: dict) -> None:
         m = self.model
@@ -390,6 +414,7 @@ class LocoManipEnv(VecEnv):
         log["Perf/env_step_ms"] = 1e3 * (time.perf_counter() - start)
         if self.schedule["enabled"]:
             log["Metrics/reward_schedule_scale"] = self.schedule_scale
+            self._end_schedule_step(log)
         if self.spawn_curriculum_active:
             if self.standup_demos is not None:
                 log["Metrics/spawn_curriculum_progress"] = self.spawn_curriculum_progress()

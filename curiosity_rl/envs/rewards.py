@@ -9,10 +9,12 @@ per-term episode sums.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+import torch
 
 State = dict  # name -> (N, ...) numpy array, built by the env and its task each step
 Params = dict  # the YAML's `rewards` section plus the task's reward parameters (_task_reward_params)
@@ -168,16 +170,84 @@ class RewardManager:
         return log
 
 
-def schedule_scale(iteration: int, schedule: dict) -> float:
+def schedule_scale(iteration: int, schedule: dict, ramp_start: int | None = None) -> float:
     """Scale of the scheduled reward groups at a learning iteration (A.1's discovery and shaping phases).
 
-    `schedule`: {enabled, discovery_iterations, ramp_iterations, discovery_scale, groups}.
+    `schedule`: {enabled, discovery_iterations, ramp_iterations, discovery_scale, groups, ...}; the ramp starts
+    at `ramp_start` when given (a gated schedule, `RewardSchedule`), else at discovery_iterations.
     """
     if not schedule["enabled"]:
         return 1.0
-    start, ramp, low = int(schedule["discovery_iterations"]), int(schedule["ramp_iterations"]), float(schedule["discovery_scale"])
+    start = int(schedule["discovery_iterations"]) if ramp_start is None else int(ramp_start)
+    ramp, low = int(schedule["ramp_iterations"]), float(schedule["discovery_scale"])
     if iteration < start:
         return low
     if ramp <= 0 or iteration >= start + ramp:
         return 1.0
     return low + (1.0 - low) * (iteration - start) / ramp
+
+
+class RewardSchedule:
+    """A.1's schedule, optionally gated on the training success (`schedule.ramp_start_success`).
+
+    Ungated (the paper, the default), the ramp starts at `discovery_iterations`. Gated, `discovery_iterations`
+    is the earliest start: the ramp starts at the first iteration after which the mean training success of the
+    last `ramp_start_window` iterations reaches `ramp_start_success`, and the discovery scale holds until then.
+    An iteration's success is what metrics.csv logs as `Metrics/success_rate` (the mean over the iteration's
+    steps that ended episodes of their success fractions, in float32 as rsl_rl's logger averages it), so that a
+    resumed run replays the logged values (`replay`) to the same decision.
+    """
+
+    def __init__(self, cfg: dict):
+        self.cfg = cfg
+        self.enabled = bool(cfg["enabled"])
+        threshold = cfg.get("ramp_start_success")
+        self.gated = self.enabled and threshold is not None
+        self.ramp_start: int | None = None if self.gated else int(cfg.get("discovery_iterations", 0))
+        self.window = int(cfg.get("ramp_start_window", 10))
+        if threshold is not None and (isinstance(threshold, bool) or not isinstance(threshold, (int, float))
+                                      or not 0.0 < threshold <= 1.0):
+            raise ValueError(f"schedule.ramp_start_success must be a number in (0, 1] or null (ungated), "
+                             f"got {threshold!r}")
+        self.threshold = None if threshold is None else float(threshold)
+        if self.gated and self.window < 1:
+            raise ValueError(f"schedule.ramp_start_window must be >= 1 iterations, got {cfg['ramp_start_window']}")
+        self._recent: deque[float] = deque(maxlen=self.window)
+
+    def scale(self, iteration: int) -> float:
+        if self.gated and self.ramp_start is None:
+            return float(self.cfg["discovery_scale"])
+        return schedule_scale(iteration, self.cfg, self.ramp_start)
+
+    def end_iteration(self, iteration: int, success: float | None) -> None:
+        """Record learning iteration `iteration`'s training success (None: no episode ended in it); a gated
+        ramp opens at `iteration + 1` once the window's mean reaches the threshold."""
+        if not self.gated or self.ramp_start is not None:
+            return
+        if success is not None:
+            self._recent.append(float(success))
+        earliest = int(self.cfg["discovery_iterations"])
+        if (iteration + 1 >= earliest and len(self._recent) == self.window
+                and sum(self._recent) / self.window >= self.threshold):
+            self.ramp_start = iteration + 1
+
+    def replay(self, successes: dict[int, float | None], iteration: int) -> None:
+        """Rebuild the gate of a run resumed at `iteration` from its logged successes {iteration: value}."""
+        if not self.gated:
+            return
+        missing = [i for i in range(iteration) if i not in successes]
+        if missing:
+            raise ValueError(f"a gated reward schedule (schedule.ramp_start_success) resumes from the run's logged "
+                             f"Metrics/success_rate, which lacks iterations {missing[:5]}"
+                             f"{' ...' if len(missing) > 5 else ''} of 0-{iteration - 1}")
+        self.ramp_start, self._recent = None, deque(maxlen=self.window)
+        for i in range(iteration):
+            self.end_iteration(i, successes[i])
+
+
+def iteration_success(step_means: list[float]) -> float | None:
+    """An iteration's `Metrics/success_rate` as rsl_rl's logger computes it: the float32 mean of the per-step
+    values (None when no episode ended)."""
+    if not step_means:
+        return None
+    return float(torch.tensor(step_means, dtype=torch.float32).mean())
