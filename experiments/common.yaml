@@ -12,6 +12,8 @@ env:
     timestep: 0.01               # physics at 100 Hz (docs/env.md "Physics cost"; 0.005 x 4 until issue 10:
     decimation: 2                # experiments/ablations/physics_5ms.yaml); policy at 50 Hz
     nthread: 0                   # 0: all cores
+    namespace: numpy             # arrays of the step path (envs/xp.py): numpy | torch (batch: torch.from_numpy
+                                 # views on the CPU, the torch path checked against numpy; warp on CUDA: torch)
     nconmax: 64                  # warp only: contacts per world, pooled over all worlds (random actions: max 11)
     njmax: 256                   # warp only: constraint rows per world, a hard per-world limit (max seen 46)
     solver: newton

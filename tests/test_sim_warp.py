@@ -142,15 +142,32 @@ def test_buffer_overflow_names_the_key(model_and_cfg):
                 warp.step(1)
 
 
-def test_cuda_device_is_refused(model_and_cfg, monkeypatch):
+def test_cuda_device_needs_the_torch_namespace(model_and_cfg, monkeypatch):
     import curiosity_rl.envs.sim.warp as backend
 
     class FakeCuda:
         is_cuda = True
 
     monkeypatch.setattr(backend.wp, "get_device", lambda: FakeCuda())
-    with pytest.raises(NotImplementedError, match="zero-copy torch path"):
+    with pytest.raises(ValueError, match="needs env.sim.namespace: torch"):
         _pair(model_and_cfg, 2)
+
+
+def test_torch_namespace_is_zero_copy_and_steps_like_numpy():
+    """namespace torch (wp.to_torch views, what CUDA needs) against numpy views of the same warp worlds: the
+    same physics (qpos equal after 20 steps), the env's float32 arithmetic rounded in different orders by numpy and
+    torch (measured: rewards 1.4e-7 relative, observations 1.2e-7)."""
+    envs = [make("push_door", 3, seed=0, sim={"backend": "warp", "namespace": ns}) for ns in ("numpy", "torch")]
+    assert isinstance(envs[1].qpos, torch.Tensor) and envs[1].qpos.dtype == torch.float32
+    envs[1].qpos[0, 0] += 0.0  # a live view: writes reach the Warp array
+    assert envs[1].qpos.data_ptr() == envs[1].sim._d.qpos.ptr
+    actions = torch.as_tensor(np.random.default_rng(0).uniform(-1, 1, (20, 3, 16)), dtype=torch.float32)
+    for action in actions:
+        (obs_n, rew_n, done_n, _), (obs_t, rew_t, done_t, _) = (env.step(action) for env in envs)
+        assert torch.equal(done_t, done_n)
+        assert torch.allclose(rew_t, rew_n, rtol=1e-5, atol=1e-7)
+        for key in ("policy", "critic", "rnd_state"):
+            assert torch.allclose(obs_t[key], obs_n[key], rtol=1e-5, atol=1e-5), key
 
 
 def test_env_steps_like_the_batch_env():

@@ -13,7 +13,10 @@ substep, i.e. one substep (10 ms) behind, as after any mj_step: recomputing them
 
 from __future__ import annotations
 
-import copy
+import copy as copy_module
+import functools
+import math
+import operator
 import time
 from pathlib import Path
 
@@ -36,6 +39,7 @@ from curiosity_rl.envs.rewards import (REWARD_GROUPS, RewardManager, RewardSched
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import make_simulation
 from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress
+from curiosity_rl.envs.xp import ArrayContext, copy, flatnonzero, mean, to_numpy
 
 
 class LocoManipEnv(VecEnv):
@@ -63,7 +67,7 @@ class LocoManipEnv(VecEnv):
     paper_results: dict[str, dict[str, str]] = {}
 
     def __init__(self, cfg: dict, device: str | torch.device = "cpu"):
-        self.cfg = copy.deepcopy(cfg)
+        self.cfg = copy_module.deepcopy(cfg)
         self.env_cfg = self.cfg["env"]
         ecfg = self.env_cfg
         if ecfg["task"]["kind"] != self.task_kind:
@@ -90,8 +94,15 @@ class LocoManipEnv(VecEnv):
 
         self._setup_robot(ecfg["control"])
         self.sim = make_simulation(self.model, self.num_envs, sim)
+        # The step path's arrays: numpy (batch) or torch on the simulation's device (envs/xp.py).
+        self.arrays = ArrayContext(self.sim.namespace, self.sim.device, self.sim.float_dtype)
+        self.xp = self.arrays.xp
         self._bind()
         self._task_setup()
+        self._to_arrays("act_qadr", "act_dadr", "default_joint_pos", "wheel_ids", "front_wheel_ids",
+                        "front_wheel_qadr", "shoulder_idx", "knee_idx", "cam_local_pos", "cam_local_mat",
+                        "collision_sensor_adr", "self_contact_sensor_adr", "terminating_parts")
+        self.motor = self.motor.to(self.arrays)
 
         obs_cfg = ecfg["observations"]
         self.fov_enabled = bool(obs_cfg["fov_enabled"])
@@ -102,26 +113,26 @@ class LocoManipEnv(VecEnv):
         terms = ROBOT_OBS_TERMS + tuple(self.obs_terms)
         self.policy_terms = tuple(t for t in terms if t.group == "policy")
         self.critic_terms = tuple(t for t in terms if t.group == "critic")
-        self.noise_scale = noise_scale_vector(self.policy_terms, noise)
+        self.noise_scale = self.arrays.asarray(noise_scale_vector(self.policy_terms, noise))
 
         rcfg = ecfg["rewards"]
         self.only_positive_rewards = bool(rcfg["only_positive"])
         params = {k: v for k, v in rcfg.items() if k not in ("weights", "only_positive")}
         params.update(self._task_reward_params())
         self.rewards = RewardManager(rcfg["weights"], reward_table(self.reward_terms), params, self.step_dt,
-                                     self.num_envs, task=self.task_name)
+                                     self.num_envs, task=self.task_name, arrays=self.arrays)
         self._setup_schedule()
         self._standing_cos = np.cos(np.deg2rad(float(rcfg["standing_fraction_upright_deg"])))
         self._standing_height = float(rcfg["standing_fraction_height"])
 
-        self.actions = np.zeros((self.num_envs, self.num_actions))
-        self.prev_actions = np.zeros_like(self.actions)
-        self._prev_joint_vel = np.zeros((self.num_envs, self.num_actions))
+        self.actions = self.arrays.zeros((self.num_envs, self.num_actions))
+        self.prev_actions = self.arrays.zeros((self.num_envs, self.num_actions))
+        self._prev_joint_vel = self.arrays.zeros((self.num_envs, self.num_actions))
         self.instability_count = 0
         # Callables observer(env, state, terminations, time_outs, done_ids), run every step before the done envs
         # are reset: what diagnostics read of an episode's last step.
         self.step_observers: list = []
-        self.step_success = np.zeros(self.num_envs, dtype=bool)
+        self.step_success = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
         self.spawn_xy = np.zeros((self.num_envs, 2))  # the drawn initial pose, for evaluate.py's records
         self.spawn_yaw = np.zeros(self.num_envs)
 
@@ -329,6 +340,14 @@ class LocoManipEnv(VecEnv):
                              f"expected exactly {list(C.LEG_JOINTS)}")
         return np.array([float(joints[j]) for j in C.LEG_JOINTS] + [0.0] * 4)
 
+    def _to_arrays(self, *names: str) -> None:
+        """Move host constants of the step path (index arrays, masks, vectors) into the env's namespace and
+        onto its device; None stays None. A no-op for numpy."""
+        for name in names:
+            value = getattr(self, name)
+            if value is not None:
+                setattr(self, name, self.arrays.asarray(value))
+
     def _bind(self) -> None:
         b = self.sim
         self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
@@ -348,7 +367,7 @@ class LocoManipEnv(VecEnv):
 
     def reset(self) -> TensorDict:
         """Reset every env; returns the observations."""
-        self._reset_envs(np.arange(self.num_envs))
+        self._reset_envs(self.arrays.asarray(np.arange(self.num_envs)))
         self._obs = self._compute_observations()
         return self._obs
 
@@ -366,14 +385,15 @@ class LocoManipEnv(VecEnv):
         self.common_step_counter += 1
         if self.common_step_counter % self.steps_per_iteration == 0:
             self._apply_schedule()
+        xp = self.xp
         self.prev_actions[:] = self.actions
-        self.actions[:] = np.clip(actions, -self.action_clip, self.action_clip)
-        pos_target = self.default_joint_pos.copy() + np.zeros((self.num_envs, 1))
+        self.actions[:] = xp.clip(actions, -self.action_clip, self.action_clip)
+        pos_target = self.default_joint_pos + self.arrays.zeros((self.num_envs, 1))
         pos_target[:, : C.NUM_LEG_JOINTS] += self.leg_action_scale * self.actions[:, : C.NUM_LEG_JOINTS]
-        vel_target = np.zeros_like(pos_target)
+        vel_target = self.arrays.zeros((self.num_envs, self.num_actions))
         vel_target[:, C.NUM_LEG_JOINTS:] = self.wheel_action_scale * self.actions[:, C.NUM_LEG_JOINTS:]
 
-        failed = np.zeros(self.num_envs, dtype=bool)
+        failed = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
         if self.actuator_mode == "native":
             self.ctrl[:, : C.NUM_LEG_JOINTS] = pos_target[:, : C.NUM_LEG_JOINTS]
             self.ctrl[:, C.NUM_LEG_JOINTS:] = vel_target[:, C.NUM_LEG_JOINTS:]
@@ -385,31 +405,33 @@ class LocoManipEnv(VecEnv):
                 self._physics(1, failed)
 
         # MuJoCo's auto-reset is disabled (scene.py), so a diverged sim keeps its bad state until we reset it.
-        unstable = (failed | ~np.isfinite(self.qpos).all(axis=1)
-                    | ~(np.abs(self.qvel) < self._MAX_ABS_QVEL).all(axis=1))
+        unstable = (failed | ~xp.all(xp.isfinite(self.qpos), axis=1)
+                    | ~xp.all(xp.abs(self.qvel) < self._MAX_ABS_QVEL, axis=1))
         state = self._step_state()
         # Per-env task success of this step, before any reset: evaluate.py reads it at episode ends.
         self.step_success = self._task_success(state)
         terminations = self._terminations(state)  # before the rewards: the termination term reads them
-        state["terminated"] = np.logical_or.reduce(list(terminations.values()))
+        state["terminated"] = functools.reduce(operator.or_, terminations.values())
         rewards = self.rewards.compute(state)
         if self.only_positive_rewards:  # a step's penalties never make ending the episode early pay
-            np.maximum(rewards, 0.0, out=rewards)
+            rewards = xp.clip(rewards, 0.0, None)
         rewards[unstable] = 0.0
 
         self.episode_length_buf += 1
-        time_outs = (self.episode_length_buf >= self.max_episode_length).cpu().numpy()
+        time_outs = self.episode_length_buf >= self.max_episode_length  # a torch tensor on the PPO device
+        time_outs = time_outs.to(self.arrays.device) if self.arrays.torch else time_outs.cpu().numpy()
         terminated = state["terminated"] | unstable
         dones = terminated | time_outs
         log = self._step_log(state, unstable)
-        done_ids = np.flatnonzero(dones)
+        done_ids = flatnonzero(dones)
         for observer in self.step_observers:  # diagnostics (curiosity_rl.diagnose); empty in training
             observer(self, state, {**terminations, "instability": unstable}, time_outs, done_ids)
-        if done_ids.size:
+        resets = done_ids.shape[0] > 0
+        if resets:
             log.update(self._episode_log(done_ids, state, terminations, time_outs, unstable))
             self._reset_envs(done_ids)
         # Without resets this step the base frames of `state` are still current.
-        frames = None if done_ids.size else (state["base_pos"], state["base_mat"])
+        frames = None if resets else (state["base_pos"], state["base_mat"])
         self._obs = self._compute_observations(frames)
         log["Perf/env_step_ms"] = 1e3 * (time.perf_counter() - start)
         if self.schedule["enabled"]:
@@ -420,31 +442,33 @@ class LocoManipEnv(VecEnv):
                 log["Metrics/spawn_curriculum_progress"] = self.spawn_curriculum_progress()
             if self.joint_deviation_curriculum is not None:
                 log["Metrics/spawn_joint_deviation_scale"] = self.joint_deviation_scale()
-        extras = {"time_outs": torch.from_numpy(time_outs & ~terminated).to(self.device), "log": log}
-        return (self._obs, torch.from_numpy(rewards.astype(np.float32)).to(self.device),
-                torch.from_numpy(dones).to(self.device, torch.long), extras)
+        extras = {"time_outs": self.arrays.to_torch(time_outs & ~terminated, self.device, torch.bool), "log": log}
+        return (self._obs, self.arrays.to_torch(rewards, self.device),
+                self.arrays.to_torch(dones, self.device, torch.long), extras)
 
-    def _physics(self, nstep: int, failed: np.ndarray) -> None:
-        """Step the batch; mark envs whose simulation raised an error."""
+    def _physics(self, nstep: int, failed) -> None:
+        """Step the simulation; mark envs whose simulation raised an error."""
         failed[self.sim.step(nstep)] = True
         self._task_after_physics()
 
-    def _validate_actions(self, actions: torch.Tensor) -> np.ndarray:
+    def _validate_actions(self, actions: torch.Tensor):
+        """The actions as an array of the env's namespace and float dtype, checked for shape and finiteness."""
         actions = torch.as_tensor(actions)
         if tuple(actions.shape) != (self.num_envs, self.num_actions):
             raise ValueError(f"actions must have shape ({self.num_envs}, {self.num_actions}), "
                              f"got {tuple(actions.shape)}")
-        array = actions.detach().cpu().double().numpy()
-        bad = ~np.isfinite(array).all(axis=1)
-        if bad.any():
-            raise ValueError(f"actions contain NaN or inf in envs {np.flatnonzero(bad).tolist()}")
-        return array
+        bad = ~torch.isfinite(actions.detach()).all(dim=1)
+        if bool(bad.any()):
+            raise ValueError(f"actions contain NaN or inf in envs {torch.nonzero(bad).flatten().tolist()}")
+        if self.arrays.torch:
+            return actions.detach().to(self.arrays.device, self.arrays.float)
+        return actions.detach().cpu().double().numpy()
 
     # ------------------------------------------------------------------ state, rewards, terminations
     def _base_frames(self) -> tuple[np.ndarray, np.ndarray]:
         """(N, 3) base positions and (N, 3, 3) orientations from the current qpos."""
         q = self.qpos[:, self.base_qadr: self.base_qadr + 7]
-        return q[:, :3], quat_to_mat(q[:, 3:7] / np.linalg.norm(q[:, 3:7], axis=1, keepdims=True))
+        return q[:, :3], quat_to_mat(q[:, 3:7] / self.xp.linalg.vector_norm(q[:, 3:7], axis=1, keepdims=True))
 
     def _camera_frames(self, base_pos: np.ndarray, base_mat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, 3) camera positions and (N, 3, 3) orientations, from the base pose."""
@@ -458,11 +482,11 @@ class LocoManipEnv(VecEnv):
         state = {
             "base_pos": base_pos,
             "base_mat": base_mat,
-            "base_height": base_pos[:, 2].copy(),
-            "base_x_up": base_mat[:, 2, 0].copy(),
+            "base_height": copy(base_pos[:, 2]),
+            "base_x_up": copy(base_mat[:, 2, 0]),
             "q_shoulders": joint_pos[:, self.shoulder_idx],
             "q_knees": joint_pos[:, self.knee_idx],
-            "torque": self.actuator_force.copy(),  # of the last substep
+            "torque": copy(self.actuator_force),  # of the last substep
             "joint_vel": joint_vel,
             "joint_acc": (joint_vel - self._prev_joint_vel) / self.step_dt,
             "action": self.actions,
@@ -482,14 +506,14 @@ class LocoManipEnv(VecEnv):
         return state
 
     def _terminations(self, state: dict) -> dict:
-        tcfg = self.env_cfg["terminations"]
+        tcfg, xp = self.env_cfg["terminations"], self.xp
         terms = {"base_low": state["base_height"] < float(tcfg["base_height_min"])}
         if tcfg["collision"] and self.self_contact_sensor_adr is None:  # the paper's scope: any contact
-            terms["collision"] = state["robot_contacts"].any(axis=1)
+            terms["collision"] = xp.any(state["robot_contacts"], axis=1)
         elif tcfg["collision"]:
-            collided = (state["world_contacts"] & self.terminating_parts).any(axis=1)
+            collided = xp.any(state["world_contacts"] & self.terminating_parts, axis=1)
             if self.self_collision_terminates:
-                collided |= state["self_contacts"].any(axis=1)
+                collided |= xp.any(state["self_contacts"], axis=1)
             terms["collision"] = collided
         terms.update(self._task_terminations(state))
         return terms
@@ -497,12 +521,12 @@ class LocoManipEnv(VecEnv):
     def _standing(self, state: dict) -> np.ndarray:
         """Biped stance: base x-axis near vertical, base high, nothing but the wheels touching."""
         return ((state["base_x_up"] > self._standing_cos) & (state["base_height"] > self._standing_height)
-                & ~state["robot_contacts"].any(axis=1))
+                & ~self.xp.any(state["robot_contacts"], axis=1))
 
     def _step_log(self, state: dict, unstable: np.ndarray) -> dict:
         self.instability_count += int(unstable.sum())
         log = {
-            "Metrics/standing_fraction": float(self._standing(state).mean()),
+            "Metrics/standing_fraction": mean(self._standing(state)),
             "Metrics/sim_instabilities": float(unstable.sum()),
         }
         log.update(self._task_step_log(state))
@@ -512,33 +536,34 @@ class LocoManipEnv(VecEnv):
                      unstable: np.ndarray) -> dict:
         episode_s = self.env_cfg["episode_length_s"]
         log = self.rewards.pop_episode_sums(ids, episode_s)
-        log["Metrics/success_rate"] = float(self.step_success[ids].mean())
+        log["Metrics/success_rate"] = mean(self.step_success[ids])
         for name, flags in terminations.items():
-            log[f"Episode_Termination/{name}"] = float(flags[ids].mean())
-        log["Episode_Termination/time_out"] = float(time_outs[ids].mean())
-        log["Episode_Termination/instability"] = float(unstable[ids].mean())
+            log[f"Episode_Termination/{name}"] = mean(flags[ids])
+        log["Episode_Termination/time_out"] = mean(time_outs[ids])
+        log["Episode_Termination/instability"] = mean(unstable[ids])
         return log
 
     # ------------------------------------------------------------------ observations
     def _compute_observations(self, frames: tuple[np.ndarray, np.ndarray] | None = None) -> TensorDict:
         base_pos, base_mat = self._base_frames() if frames is None else frames
         f = Frames(base_pos, base_mat, *self._camera_frames(base_pos, base_mat))
+        xp = self.xp
         pieces = [term.fn(self, f) for term in self.policy_terms]
-        clean = np.concatenate(pieces, axis=1)
+        clean = xp.concat(pieces, axis=1)
         if self.noise_enabled:
-            unit = self.rng.random(clean.shape, dtype=np.float32)  # float32 draws: half the cost of float64
-            policy = clean + (2.0 * unit - 1.0) * self.noise_scale
+            policy = clean + (2.0 * self._uniform_noise(tuple(clean.shape)) - 1.0) * self.noise_scale
         else:
-            policy = clean.copy()  # the FOV mask below must not reach the critic's copy
+            policy = copy(clean)  # the FOV mask below must not reach the critic's copy
         visible, offset = {}, 0
         for term, value in zip(self.policy_terms, pieces):
             if term.fov:
                 visible[term.name] = (in_fov(value, self.fov_half_angle) if self.fov_enabled
-                                      else np.ones(self.num_envs, dtype=bool))
+                                      else xp.ones(self.num_envs, dtype=self.arrays.bool_dtype(),
+                                                   **self._device_kw()))
                 policy[~visible[term.name], offset: offset + term.width] = 0.0
             offset += term.width
         self.visible = visible  # read by the critic terms and the logs
-        critic = np.concatenate([clean] + [term.fn(self, f) for term in self.critic_terms], axis=1)
+        critic = xp.concat([clean] + [term.fn(self, f) for term in self.critic_terms], axis=1)
         rnd = self._task_rnd_state(f.cam_pos)
         return TensorDict({
             "policy": self._to_torch(policy),
@@ -546,49 +571,74 @@ class LocoManipEnv(VecEnv):
             "rnd_state": self._to_torch(rnd),
         }, batch_size=[self.num_envs], device=self.device)
 
-    def _to_torch(self, array: np.ndarray) -> torch.Tensor:
-        return torch.from_numpy(np.ascontiguousarray(array, dtype=np.float32)).to(self.device)
+    def _to_torch(self, array) -> torch.Tensor:
+        return self.arrays.to_torch(array, self.device)
+
+    def _device_kw(self) -> dict:
+        """The `device=` argument of array creation in the env's namespace (none for numpy)."""
+        return {"device": self.arrays.device} if self.arrays.torch else {}
+
+    def _uniform_noise(self, shape: tuple[int, ...]):
+        """U(0, 1) float32 draws for the observation noise: the env's numpy generator (float32 draws cost half
+        of float64), so that the torch path on the CPU draws what the numpy path draws; torch's own generator
+        on a GPU, where a host draw would cross to the device every step."""
+        if self.arrays.torch and self.arrays.device.type != "cpu":
+            if getattr(self, "_torch_rng", None) is None:
+                self._torch_rng = torch.Generator(self.arrays.device).manual_seed(int(self.env_cfg["seed"]))
+            return torch.rand(shape, generator=self._torch_rng, device=self.arrays.device)
+        return self.arrays.asarray(self.rng.random(shape, dtype=np.float32), dtype=self._float32())
+
+    def _float32(self):
+        return torch.float32 if self.arrays.torch else np.float32
 
     # ------------------------------------------------------------------ reset and randomisation
-    def _reset_envs(self, ids: np.ndarray) -> None:
-        """Reset the given envs to a freshly randomised initial state (Table 3)."""
-        n = ids.size
+    def _reset_envs(self, ids) -> None:
+        """Reset the given envs (ids in the env's namespace) to a freshly randomised initial state (Table 3).
+
+        The draws come from the env's numpy generator on the host and are written into the simulation's
+        arrays once per field; `qpos` is composed on a host copy. The task hooks get the same ids and write
+        their own fields the same way (`self.arrays.asarray`).
+        """
+        xp, put = self.xp, self.arrays.asarray
+        host_ids = to_numpy(ids)
+        n = host_ids.shape[0]
         rand = self.env_cfg["randomization"]
         self.sim.reset(ids)
         # Model fields: global friction, added base mass; the task adds its own.
-        self.geom_friction[ids, :, 0] = uniform_mean_range(self.rng, rand["friction"], n)[:, None]
-        self.body_mass[ids, self.base_id] = self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n)
+        self.geom_friction[ids, :, 0] = put(uniform_mean_range(self.rng, rand["friction"], n)[:, None])
+        self.body_mass[ids, self.base_id] = put(self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n))
         self._task_randomize_model(ids)
         self.sim.apply_model(ids)
 
-        qpos = self.qpos[ids]
-        self.spawn_xy[ids] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
-        self.spawn_yaw[ids] = uniform_mean_range(self.rng, rand["base_yaw"], n)
-        qpos[:, self.base_qadr: self.base_qadr + 2] = self.spawn_xy[ids]
-        yaw = yaw_quat(self.spawn_yaw[ids])
+        qpos = np.asarray(to_numpy(self.qpos[ids]))  # a host copy (fancy indexing copies)
+        act_qadr = to_numpy(self.act_qadr)
+        self.spawn_xy[host_ids] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
+        self.spawn_yaw[host_ids] = uniform_mean_range(self.rng, rand["base_yaw"], n)
+        qpos[:, self.base_qadr: self.base_qadr + 2] = self.spawn_xy[host_ids]
+        yaw = yaw_quat(self.spawn_yaw[host_ids])
         # A fraction of the envs (spawn.biped_fraction) starts on its hind wheels, base x-axis up.
         biped = self.rng.random(n) < self.biped_fraction
         pitch_up = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])
         qpos[:, self.base_qadr + 3: self.base_qadr + 7] = np.where(biped[:, None], quat_mul(yaw, pitch_up[None]), yaw)
         spawn_pose = np.where(biped[:, None], self.biped_joint_pos, self.quadruped_joint_pos)
-        qpos[:, self.act_qadr] = self._sample_joint_positions(spawn_pose)
+        qpos[:, act_qadr] = self._sample_joint_positions(spawn_pose)
         self._task_reset_state(ids, qpos)
         # Checked for self-collision high above the scene, where only the robot's own bodies can touch.
         qpos[:, self.base_qadr + 2] = self._SPAWN_CHECK_HEIGHT
-        self.qpos[ids] = qpos
+        self.qpos[ids] = put(qpos)
         self.qvel[ids] = 0.0
         self.sim.forward(ids, positions_only=True)
         # Table 3's +-0.5 rad joint deviation can cross the legs (~2% of draws): redraw those envs' joints,
         # so that spawns follow Table 3 conditioned on being free of self-collision.
         for _ in range(self._SPAWN_REDRAWS):
-            colliding = ids[(self.sensordata[ids][:, self.collision_sensor_adr] > 0).any(axis=1)]
-            if colliding.size == 0:
+            crossed = to_numpy(xp.any(self.sensordata[ids][:, self.collision_sensor_adr] > 0, axis=1))
+            if not crossed.any():
                 break
-            redraw = np.isin(ids, colliding)
-            self.qpos[colliding[:, None], self.act_qadr] = self._sample_joint_positions(spawn_pose[redraw])
+            colliding = put(host_ids[crossed])
+            self.qpos[colliding[:, None], self.act_qadr] = put(self._sample_joint_positions(spawn_pose[crossed]))
             self.sim.forward(colliding, positions_only=True)
         # Lower the robot until its lowest wheel is `clearance` above the floor.
-        lowest = self.xpos[ids][:, self.wheel_ids, 2].min(axis=1) - C.WHEEL_RADIUS
+        lowest = xp.min(self.xpos[ids][:, self.wheel_ids, 2], axis=1) - C.WHEEL_RADIUS
         self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
         if (self.spawn_curriculum_active and self.standup_demos is not None
                 and self._learning_iteration() < self.standup_curriculum[1]):
@@ -598,17 +648,18 @@ class LocoManipEnv(VecEnv):
         self.actions[ids] = 0.0
         self.prev_actions[ids] = 0.0
         self._prev_joint_vel[ids] = 0.0
-        self.episode_length_buf[torch.from_numpy(ids).to(self.device)] = 0
+        self.episode_length_buf[torch.as_tensor(host_ids).to(self.device)] = 0
         self._task_after_reset(ids)
 
-    def _spawn_from_demos(self, ids: np.ndarray, progress: float, exact: bool = False) -> None:
+    def _spawn_from_demos(self, ids, progress: float, exact: bool = False) -> None:
         """Put the robot of envs `ids` into states of the stand-up demos (its scene was reset as usual)."""
-        qpos, qvel = self.standup_demos.sample(self.rng, ids.size, progress, exact, self.standup_frontier)
-        self.qpos[ids, self.base_qadr: self.base_qadr + 7] = qpos[:, :7]
-        self.qpos[ids[:, None], self.act_qadr] = qpos[:, 7:]
-        self.qvel[ids, self.base_dadr: self.base_dadr + 6] = qvel[:, :6]
-        self.qvel[ids[:, None], self.act_dadr] = qvel[:, 6:]
-        self.spawn_xy[ids] = qpos[:, :2]
+        put, host_ids = self.arrays.asarray, to_numpy(ids)
+        qpos, qvel = self.standup_demos.sample(self.rng, host_ids.shape[0], progress, exact, self.standup_frontier)
+        self.qpos[ids, self.base_qadr: self.base_qadr + 7] = put(qpos[:, :7])
+        self.qpos[ids[:, None], self.act_qadr] = put(qpos[:, 7:])
+        self.qvel[ids, self.base_dadr: self.base_dadr + 6] = put(qvel[:, :6])
+        self.qvel[ids[:, None], self.act_dadr] = put(qvel[:, 6:])
+        self.spawn_xy[host_ids] = qpos[:, :2]
 
     _SPAWN_REDRAWS = 10
     _SPAWN_CHECK_HEIGHT = 10.0  # m, base height of the self-collision check: clear of floor, walls and tables
@@ -628,8 +679,8 @@ class LocoManipEnv(VecEnv):
         base_pos, base_mat = self._base_frames()
         cam_pos, cam_mat = self._camera_frames(base_pos, base_mat)
         term = next(t for t in self.obs_terms if t.fov)
-        rel = term.fn(self, Frames(base_pos, base_mat, cam_pos, cam_mat))[env_id]
-        pos, mat = cam_pos[env_id], cam_mat[env_id]
+        rel = to_numpy(term.fn(self, Frames(base_pos, base_mat, cam_pos, cam_mat))[env_id])
+        pos, mat = to_numpy(cam_pos[env_id]), to_numpy(cam_mat[env_id])
         return {"apex": pos, "axis": -mat[:, 2], "up": mat[:, 1], "half_angle": self.fov_half_angle,
                 "target": pos + mat @ rel, "visible": bool(in_fov(rel[None], self.fov_half_angle)[0])}
 

@@ -20,8 +20,9 @@ from curiosity_rl.envs.base_env import LocoManipEnv
 from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
 from curiosity_rl.envs.ood import Sweep
 from curiosity_rl.envs.randomization import uniform_mean_range
-from curiosity_rl.envs.rewards import Params, RewardTerm, State, distance_kernel
+from curiosity_rl.envs.rewards import Params, RewardTerm, State, as_float, distance_kernel
 from curiosity_rl.envs.scene import add_hooks
+from curiosity_rl.envs.xp import copy, mean, namespace, to_numpy
 
 
 AJAR_RAD = 0.5  # hinge angle past which `Metrics/door_ajar` counts a door as opened, short of success
@@ -49,21 +50,21 @@ def set_handle_standoff(spec: mujoco.MjSpec, standoff: float) -> None:
 
 
 # ---------------------------------------------------------------- reward terms (Table 1, A.3.1)
-def door_opened(s: State, p: Params) -> np.ndarray:
+def door_opened(s: State, p: Params) :
     lo, hi = p["success_range"]
-    return ((s["q_hinge"] > lo) & (s["q_hinge"] < hi)).astype(float)
+    return as_float((s["q_hinge"] > lo) & (s["q_hinge"] < hi))
 
 
-def dense_wheel_handle(s: State, p: Params) -> np.ndarray:
+def dense_wheel_handle(s: State, p: Params) :
     return distance_kernel(s["wheel_handle_dist"], p["dense_distance_scale"])
 
 
-def dense_handle_angle(s: State, p: Params) -> np.ndarray:
+def dense_handle_angle(s: State, p: Params) :
     return s["q_handle"]
 
 
-def dense_hinge_angle(s: State, p: Params) -> np.ndarray:
-    return np.clip(s["q_hinge"], 0.0, p["dense_hinge_clip"])
+def dense_hinge_angle(s: State, p: Params) :
+    return namespace(s["q_hinge"]).clip(s["q_hinge"], 0.0, p["dense_hinge_clip"])
 
 
 # ---------------------------------------------------------------- OOD sweep (Fig. 9)
@@ -76,24 +77,24 @@ HANDLE_HEIGHT_SWEEP = Sweep(_handle_height_overrides, (0.0, 0.1, 0.2, 0.3, 0.4),
 
 
 # ---------------------------------------------------------------- observation terms (Table 2)
-def _base_height(env, f: Frames) -> np.ndarray:
+def _base_height(env, f: Frames) :
     return f.base_pos[:, 2:3]
 
 
-def _door_joint_pos(env, f: Frames) -> np.ndarray:
+def _door_joint_pos(env, f: Frames) :
     return env.qpos[:, env.door_qadr]
 
 
-def _door_joint_vel(env, f: Frames) -> np.ndarray:
+def _door_joint_vel(env, f: Frames) :
     return env.qvel[:, env.door_dadr]
 
 
-def _unlocked(env, f: Frames) -> np.ndarray:
-    return env.unlocked[:, None].astype(float)
+def _unlocked(env, f: Frames) :
+    return env.xp.astype(env.unlocked[:, None], env.arrays.float)
 
 
-def _handle_visible(env, f: Frames) -> np.ndarray:
-    return env.visible["handle"][:, None].astype(float)
+def _handle_visible(env, f: Frames) :
+    return env.xp.astype(env.visible["handle"][:, None], env.arrays.float)
 
 
 class DoorEnv(LocoManipEnv):
@@ -155,56 +156,58 @@ class DoorEnv(LocoManipEnv):
         self.jnt_stiffness = self.sim.expand("jnt_stiffness")
         self.dof_damping = self.sim.expand("dof_damping")
         self.body_pos = self.sim.expand("body_pos")
-        self.unlocked = np.zeros(self.num_envs, dtype=bool)
-        self.initial_marker = np.zeros((self.num_envs, 3))
+        self._to_arrays("door_jnt", "door_qadr", "door_dadr")
+        self.unlocked = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
+        self.initial_marker = self.arrays.zeros((self.num_envs, 3))
 
     def _task_reward_params(self) -> dict:
         return {"success_range": self.success_range, "unlock_threshold": self.unlock_threshold}
 
-    def _task_randomize_model(self, ids: np.ndarray) -> None:
-        rand = self.env_cfg["randomization"]
-        n = ids.size
-        self.jnt_stiffness[ids[:, None], self.door_jnt] = uniform_mean_range(self.rng, rand["door_stiffness"], n)
-        self.dof_damping[ids[:, None], self.door_dadr] = uniform_mean_range(self.rng, rand["door_damping"], n)
-        self.body_pos[ids, self.handle_body, 2] = uniform_mean_range(self.rng, rand["handle_height"], n)
-        self._tau_const = uniform_mean_range(self.rng, rand["door_tau_const"], n)
+    def _task_randomize_model(self, ids) -> None:
+        rand, put = self.env_cfg["randomization"], self.arrays.asarray
+        n = ids.shape[0]
+        self.jnt_stiffness[ids[:, None], self.door_jnt] = put(uniform_mean_range(self.rng, rand["door_stiffness"], n))
+        self.dof_damping[ids[:, None], self.door_dadr] = put(uniform_mean_range(self.rng, rand["door_damping"], n))
+        self.body_pos[ids, self.handle_body, 2] = put(uniform_mean_range(self.rng, rand["handle_height"], n))
+        self._tau_const = put(uniform_mean_range(self.rng, rand["door_tau_const"], n))
 
-    def _task_reset_state(self, ids: np.ndarray, qpos: np.ndarray) -> None:
-        qpos[:, self.door_qadr] = 0.0
+    def _task_reset_state(self, ids, qpos: np.ndarray) -> None:
+        qpos[:, to_numpy(self.door_qadr)] = 0.0
         # Constant torque offset of eq. (4), opposing opening (positive joint angles open).
         self.qfrc_applied[ids[:, None], self.door_dadr] = -self._tau_const
         self.unlocked[ids] = False
         self.eq_active[ids, self.latch_id] = 1.0
 
-    def _task_after_reset(self, ids: np.ndarray) -> None:
+    def _task_after_reset(self, ids) -> None:
         # The handle marker's world position at reset: a static point the robot keeps localising (A.1).
         self.initial_marker[ids] = self.site_xpos[ids, self.marker_site]
 
     def _task_after_physics(self) -> None:
         newly = (self.qpos[:, self.door_qadr[1]] > self.unlock_threshold) & ~self.unlocked
-        if newly.any():
-            self.unlocked |= newly
-            self.eq_active[newly, self.latch_id] = 0.0
+        self.unlocked |= newly  # unconditional: no host sync on a GPU
+        self.eq_active[newly, self.latch_id] = 0
 
     def _task_state(self, state: dict) -> None:
         marker = self.site_xpos[:, self.marker_site]
-        state["q_hinge"] = self.qpos[:, self.door_qadr[0]].copy()
-        state["q_handle"] = self.qpos[:, self.door_qadr[1]].copy()
+        xp = self.xp
+        state["q_hinge"] = copy(self.qpos[:, self.door_qadr[0]])
+        state["q_handle"] = copy(self.qpos[:, self.door_qadr[1]])
         state["marker_pos"] = marker
         wheels = self.xpos[:, self.front_wheel_ids]
-        state["wheel_handle_dist"] = np.linalg.norm(wheels - marker[:, None, :], axis=-1).min(axis=1)
+        state["wheel_handle_dist"] = xp.min(xp.linalg.vector_norm(wheels - marker[:, None, :], axis=-1), axis=1)
 
-    def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
-        dist = np.linalg.norm(self.site_xpos[:, self.marker_site] - cam_pos, axis=1)
-        return np.concatenate([self.qpos[:, self.door_qadr], self.qvel[:, self.door_dadr],
-                               np.minimum(dist, self.distance_clip)[:, None]], axis=1)
+    def _task_rnd_state(self, cam_pos):
+        xp = self.xp
+        dist = xp.linalg.vector_norm(self.site_xpos[:, self.marker_site] - cam_pos, axis=1)
+        return xp.concat([self.qpos[:, self.door_qadr], self.qvel[:, self.door_dadr],
+                          xp.minimum(dist, self.distance_clip)[:, None]], axis=1)
 
-    def _task_success(self, state: dict) -> np.ndarray:
+    def _task_success(self, state: dict) :
         lo, hi = self.success_range
         return (state["q_hinge"] > lo) & (state["q_hinge"] < hi)
 
     def _task_episode_parameters(self) -> dict[str, np.ndarray]:
-        return {"handle_height": self.initial_marker[:, 2].copy()}  # world height of the handle marker
+        return {"handle_height": np.array(to_numpy(self.initial_marker[:, 2]))}  # world height of the handle marker
 
     def monitor(self, env_id: int = 0) -> dict:
         return {"door_hinge_rad": float(self.qpos[env_id, self.door_qadr[0]]),
@@ -214,7 +217,7 @@ class DoorEnv(LocoManipEnv):
     def _task_step_log(self, state: dict) -> dict:
         hinge = state["q_hinge"]
         # How far doors are opened, short of success: a pull that stalls shows here first (issue 11).
-        return {"Metrics/door_unlocked": float(self.unlocked.mean()),
-                "Metrics/marker_visible": float(self.visible["handle"].mean()),
-                "Metrics/door_hinge_rad": float(hinge.mean()),
-                "Metrics/door_ajar": float((hinge > AJAR_RAD).mean())}
+        return {"Metrics/door_unlocked": mean(self.unlocked),
+                "Metrics/marker_visible": mean(self.visible["handle"]),
+                "Metrics/door_hinge_rad": mean(hinge),
+                "Metrics/door_ajar": mean(hinge > AJAR_RAD)}

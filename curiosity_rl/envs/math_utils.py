@@ -1,8 +1,11 @@
-"""Batched rotation helpers on numpy arrays (MuJoCo's quaternion order: w, x, y, z)."""
+"""Batched rotation helpers on arrays of any array-API namespace (MuJoCo's quaternion order: w, x, y, z)."""
 
 from __future__ import annotations
 
 import numpy as np
+from array_api_compat import device
+
+from curiosity_rl.envs.xp import namespace
 
 
 def quat_to_mat(q: np.ndarray) -> np.ndarray:
@@ -15,7 +18,7 @@ def quat_to_mat(q: np.ndarray) -> np.ndarray:
         (N, 3, 3) matrices R with world_vector = R @ body_vector.
     """
     w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    r = np.empty((q.shape[0], 3, 3))
+    r = namespace(q).empty((q.shape[0], 3, 3), dtype=q.dtype, device=device(q))
     r[:, 0, 0] = 1 - 2 * (y * y + z * z)
     r[:, 0, 1] = 2 * (x * y - w * z)
     r[:, 0, 2] = 2 * (x * z + w * y)
@@ -35,7 +38,7 @@ def yaw_quat(yaw: np.ndarray) -> np.ndarray:
 
 def rotate_inverse(mat: np.ndarray, vec: np.ndarray) -> np.ndarray:
     """Express world vectors in a frame: (N, 3, 3) frames, (N, 3) vectors -> (N, 3) R^T v."""
-    return np.einsum("nji,nj->ni", mat, vec)
+    return namespace(mat).einsum("nji,nj->ni", mat, vec)
 
 
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -6,17 +6,19 @@ Two actuator models, chosen by `control.actuator` in the YAML:
   with the continuous torque limits as force ranges. MuJoCo integrates the gains implicitly and the env
   steps all substeps of a policy step in one batch call: the fast default.
 - "dc_motor": the torque of a DC motor's torque-speed line (as Isaac Lab's DCMotor model of ANYdrive),
-  computed in numpy at every physics substep: at joint speed w the torque available in the direction of
+  computed in the env's array namespace at every physics substep: at joint speed w the torque available in the direction of
   motion falls linearly from the saturation torque at w = 0 to zero at the no-load speed, and is capped by
   the continuous limit. This enforces the 7.5 rad/s leg speed limit, at ~10% of the throughput.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import mujoco
 import numpy as np
+
+from curiosity_rl.envs.xp import namespace
 
 ACTUATOR_MODELS = ("native", "dc_motor")
 
@@ -30,6 +32,10 @@ class MotorParams:
     torque_limit: np.ndarray
     saturation_torque: np.ndarray
     velocity_limit: np.ndarray
+
+    def to(self, arrays) -> "MotorParams":
+        """These parameters as arrays of an env's namespace and device (envs/xp.py `ArrayContext`)."""
+        return MotorParams(*(arrays.asarray(getattr(self, f.name)) for f in fields(self)))
 
     @classmethod
     def from_config(cls, control: dict, num_legs: int, num_wheels: int) -> "MotorParams":
@@ -57,11 +63,12 @@ def motor_torque(pos_target: np.ndarray, vel_target: np.ndarray, pos: np.ndarray
     Returns:
         (N, 16) torques inside the DC-motor envelope.
     """
+    xp = namespace(pos_target)
     tau = params.kp * (pos_target - pos) + params.kd * (vel_target - vel)
     speed_ratio = vel / params.velocity_limit
-    upper = np.minimum(params.torque_limit, params.saturation_torque * (1.0 - speed_ratio))
-    lower = np.maximum(-params.torque_limit, params.saturation_torque * (-1.0 - speed_ratio))
-    return np.clip(tau, np.minimum(lower, 0.0), np.maximum(upper, 0.0))
+    upper = xp.minimum(params.torque_limit, params.saturation_torque * (1.0 - speed_ratio))
+    lower = xp.maximum(-params.torque_limit, params.saturation_torque * (-1.0 - speed_ratio))
+    return xp.clip(tau, xp.minimum(lower, 0.0), xp.maximum(upper, 0.0))
 
 
 def configure_actuators(model: mujoco.MjModel, mode: str, params: MotorParams, num_legs: int) -> None:

@@ -9,6 +9,7 @@ import numpy as np
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.math_utils import rotate_inverse
+from curiosity_rl.envs.xp import namespace
 
 @dataclass(frozen=True)
 class Frames:
@@ -42,7 +43,7 @@ class ObsTerm:
 
 
 def _lin_vel(env, f: Frames) -> np.ndarray:
-    return np.einsum("nji,nj->ni", f.base_mat, env.qvel[:, env.base_dadr: env.base_dadr + 3])
+    return env.xp.einsum("nji,nj->ni", f.base_mat, env.qvel[:, env.base_dadr: env.base_dadr + 3])
 
 
 def _ang_vel(env, f: Frames) -> np.ndarray:
@@ -118,11 +119,12 @@ def in_fov(rel_cam: np.ndarray, half_angle_rad: float) -> np.ndarray:
     Returns:
         (N,) bool.
     """
-    dist = np.linalg.norm(rel_cam, axis=-1)
+    dist = namespace(rel_cam).linalg.vector_norm(rel_cam, axis=-1)
     return -rel_cam[:, 2] > dist * np.cos(half_angle_rad)
 
 
 def wheel_angle_features(wheel_angles: np.ndarray) -> np.ndarray:
     """Hook directions: (N, 2) front-wheel angles -> (N, 4) [sin LF, cos LF, sin RF, cos RF]."""
-    return np.stack([np.sin(wheel_angles[:, 0]), np.cos(wheel_angles[:, 0]),
-                     np.sin(wheel_angles[:, 1]), np.cos(wheel_angles[:, 1])], axis=-1)
+    xp = namespace(wheel_angles)
+    return xp.stack([xp.sin(wheel_angles[:, 0]), xp.cos(wheel_angles[:, 0]),
+                     xp.sin(wheel_angles[:, 1]), xp.cos(wheel_angles[:, 1])], axis=-1)

@@ -14,31 +14,32 @@ from curiosity_rl.envs.base_env import LocoManipEnv
 from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
 from curiosity_rl.envs.ood import Sweep
 from curiosity_rl.envs.randomization import uniform_mean_range
-from curiosity_rl.envs.rewards import Params, RewardTerm, State, distance_kernel, squared_norm
+from curiosity_rl.envs.rewards import Params, RewardTerm, State, as_float, distance_kernel, squared_norm
+from curiosity_rl.envs.xp import copy, to_numpy
 
 
 # ---------------------------------------------------------------- reward terms (Table 1, A.3.1)
-def package_delivered(s: State, p: Params) -> np.ndarray:
-    return s["package_in_bin"].astype(float)
+def package_delivered(s: State, p: Params):
+    return as_float(s["package_in_bin"])
 
 
-def table_contact_force(s: State, p: Params) -> np.ndarray:
+def table_contact_force(s: State, p: Params):
     return -squared_norm(s["table_force"])
 
 
-def package_velocity(s: State, p: Params) -> np.ndarray:
+def package_velocity(s: State, p: Params):
     return -squared_norm(s["package_vel"])
 
 
-def dense_right_wheel_package(s: State, p: Params) -> np.ndarray:
+def dense_right_wheel_package(s: State, p: Params):
     return distance_kernel(s["right_wheel_package_dist"], p["dense_distance_scale"])
 
 
-def dense_left_wheel_package(s: State, p: Params) -> np.ndarray:
+def dense_left_wheel_package(s: State, p: Params):
     return distance_kernel(s["left_wheel_package_dist"], p["dense_distance_scale"])
 
 
-def dense_package_bin(s: State, p: Params) -> np.ndarray:
+def dense_package_bin(s: State, p: Params):
     return distance_kernel(s["package_bin_dist"], p["dense_distance_scale"])
 
 
@@ -52,16 +53,16 @@ PACKAGE_BIN_SWEEP = Sweep(_package_bin_overrides, (0.0, 0.1, 0.2, 0.3, 0.4),
 
 
 # ---------------------------------------------------------------- observation terms (Table 2)
-def _base_height(env, f: Frames) -> np.ndarray:
+def _base_height(env, f: Frames):
     return f.base_pos[:, 2:3]
 
 
-def _package_vel(env, f: Frames) -> np.ndarray:
+def _package_vel(env, f: Frames):
     return env.qvel[:, env.package_dadr: env.package_dadr + 3]
 
 
-def _support_contacts(env, f: Frames) -> np.ndarray:
-    return (env.sensordata[:, env.support_adr] > 0).astype(float)  # table, left wheel, right wheel
+def _support_contacts(env, f: Frames):
+    return env.xp.astype(env.sensordata[:, env.support_adr] > 0, env.arrays.float)  # table, left wheel, right wheel
 
 
 class PackageEnv(LocoManipEnv):
@@ -123,9 +124,11 @@ class PackageEnv(LocoManipEnv):
         side = np.sign(self.bin_pos0[1] - table_centre[1])
         self.bin_y_limit = (side, table_centre[1] + side * (table_top.size[1] + float(floor.size[1])))
         self.body_pos = self.sim.expand("body_pos")
-        self.package_start = np.zeros((self.num_envs, 2))
+        self._to_arrays("support_adr", "table_force_adr")
+        self.package_start = np.zeros((self.num_envs, 2))  # host: evaluate.py's records
         self.unsupported_grace_steps = self._grace_steps(self.env_cfg["terminations"]["package_unsupported_grace_s"])
-        self.unsupported_steps = np.zeros(self.num_envs, dtype=np.int64)  # consecutive, away from the bin
+        # consecutive unsupported steps, away from the bin
+        self.unsupported_steps = self.arrays.zeros(self.num_envs, dtype=self.arrays.int_dtype())
 
     def _grace_steps(self, grace_s) -> int:
         """Policy steps the package may stay unsupported before the episode ends (0: ends at the first)."""
@@ -134,59 +137,63 @@ class PackageEnv(LocoManipEnv):
                              f"[0, 1], got {grace_s!r}")
         return int(round(float(grace_s) / self.step_dt))
 
-    def _task_randomize_model(self, ids: np.ndarray) -> None:
-        rand = self.env_cfg["randomization"]
-        self.body_mass[ids, self.package_id] = uniform_mean_range(self.rng, rand["package_mass"], ids.size)
-        bin_xy = self.bin_pos0[:2] + uniform_mean_range(self.rng, rand["bin_xy"], (ids.size, 2))
+    def _task_randomize_model(self, ids) -> None:
+        rand, n = self.env_cfg["randomization"], ids.shape[0]
+        self.body_mass[ids, self.package_id] = self.arrays.asarray(uniform_mean_range(self.rng, rand["package_mass"], n))
+        bin_xy = self.bin_pos0[:2] + uniform_mean_range(self.rng, rand["bin_xy"], (n, 2))
         side, limit = self.bin_y_limit
         bin_xy[:, 1] = side * np.maximum(side * bin_xy[:, 1], side * limit)
-        self.body_pos[ids, self.bin_id, :2] = bin_xy
+        self.body_pos[ids, self.bin_id, :2] = self.arrays.asarray(bin_xy)
 
-    def _task_reset_state(self, ids: np.ndarray, qpos: np.ndarray) -> None:
+    def _task_reset_state(self, ids, qpos: np.ndarray) -> None:
+        n = ids.shape[0]
         qpos[:, self.package_qadr: self.package_qadr + 7] = self.package_qpos0
-        offset = uniform_mean_range(self.rng, self.env_cfg["randomization"]["package_xy"], (ids.size, 2))
+        offset = uniform_mean_range(self.rng, self.env_cfg["randomization"]["package_xy"], (n, 2))
         # Centre kept over the table top: a package beyond its edge would just fall.
         qpos[:, self.package_qadr: self.package_qadr + 2] = np.clip(
             self.package_qpos0[:2] + offset, self.table_top_xy[0], self.table_top_xy[1])
-        self.package_start[ids] = qpos[:, self.package_qadr: self.package_qadr + 2]
+        self.package_start[to_numpy(ids)] = qpos[:, self.package_qadr: self.package_qadr + 2]
         self.unsupported_steps[ids] = 0
 
-    def _bin_offsets(self, package_pos: np.ndarray) -> np.ndarray:
+    def _bin_offsets(self, package_pos):
         return package_pos - self.site_xpos[:, self.sites[C.BIN_SITE]]
 
     def _task_state(self, state: dict) -> None:
-        package = self.qpos[:, self.package_qadr: self.package_qadr + 3].copy()
+        xp, norm = self.xp, self.xp.linalg.vector_norm
+        package = copy(self.qpos[:, self.package_qadr: self.package_qadr + 3])
         offset = self._bin_offsets(package)
-        horizontal = np.abs(offset[:, :2]).max(axis=1)
+        horizontal = xp.max(xp.abs(offset[:, :2]), axis=1)
         state["package_pos"] = package
-        state["package_vel"] = self.qvel[:, self.package_dadr: self.package_dadr + 3].copy()
+        state["package_vel"] = copy(self.qvel[:, self.package_dadr: self.package_dadr + 3])
         state["package_in_bin"] = (horizontal < self.bin_inner_half) & (offset[:, 2] > 0) & (offset[:, 2] < self.bin_height)
         state["package_near_bin"] = horizontal < self.bin_inner_half + self.near_bin_margin
-        state["package_supported"] = (self.sensordata[:, self.support_adr] > 0).any(axis=1)
-        state["table_force"] = self.sensordata[:, self.table_force_adr].copy()
+        state["package_supported"] = xp.any(self.sensordata[:, self.support_adr] > 0, axis=1)
+        state["table_force"] = self.sensordata[:, self.table_force_adr]  # fancy indexing copies
         wheels = self.xpos[:, self.front_wheel_ids]  # LF, RF
-        state["left_wheel_package_dist"] = np.linalg.norm(wheels[:, 0] - self.site_xpos[:, self.sites[C.PACKAGE_LEFT_SITE]], axis=1)
-        state["right_wheel_package_dist"] = np.linalg.norm(wheels[:, 1] - self.site_xpos[:, self.sites[C.PACKAGE_RIGHT_SITE]], axis=1)
-        state["package_bin_dist"] = np.linalg.norm(offset, axis=1)
+        state["left_wheel_package_dist"] = norm(wheels[:, 0] - self.site_xpos[:, self.sites[C.PACKAGE_LEFT_SITE]], axis=1)
+        state["right_wheel_package_dist"] = norm(wheels[:, 1] - self.site_xpos[:, self.sites[C.PACKAGE_RIGHT_SITE]], axis=1)
+        state["package_bin_dist"] = norm(offset, axis=1)
 
-    def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
+    def _task_rnd_state(self, cam_pos):
+        xp, norm = self.xp, self.xp.linalg.vector_norm
         package = self.qpos[:, self.package_qadr: self.package_qadr + 3]
-        d_pb = np.linalg.norm(self._bin_offsets(package), axis=1)
-        d_cp = np.linalg.norm(package - cam_pos, axis=1)
-        return np.concatenate([self.qvel[:, self.package_dadr: self.package_dadr + 3],
-                               np.minimum(d_pb, self.distance_clip)[:, None],
-                               np.minimum(d_cp, self.distance_clip)[:, None]], axis=1)
+        d_pb = norm(self._bin_offsets(package), axis=1)
+        d_cp = norm(package - cam_pos, axis=1)
+        return xp.concat([self.qvel[:, self.package_dadr: self.package_dadr + 3],
+                          xp.minimum(d_pb, self.distance_clip)[:, None],
+                          xp.minimum(d_cp, self.distance_clip)[:, None]], axis=1)
 
     def _task_episode_parameters(self) -> dict[str, np.ndarray]:
+        bin_xy = np.array(to_numpy(self.body_pos[:, self.bin_id, :2]))
         return {"package_x": self.package_start[:, 0].copy(), "package_y": self.package_start[:, 1].copy(),
-                "bin_x": self.body_pos[:, self.bin_id, 0].copy(), "bin_y": self.body_pos[:, self.bin_id, 1].copy()}
+                "bin_x": bin_xy[:, 0], "bin_y": bin_xy[:, 1]}
 
     def monitor(self, env_id: int = 0) -> dict:
-        package = self.qpos[env_id, self.package_qadr: self.package_qadr + 3]
-        return {"package_bin_dist_m": float(np.linalg.norm(package - self.site_xpos[env_id, self.sites[C.BIN_SITE]])),
-                "package_height_m": float(package[2])}
+        package = to_numpy(self.qpos[env_id, self.package_qadr: self.package_qadr + 3])
+        bin_site = to_numpy(self.site_xpos[env_id, self.sites[C.BIN_SITE]])
+        return {"package_bin_dist_m": float(np.linalg.norm(package - bin_site)), "package_height_m": float(package[2])}
 
-    def _task_success(self, state: dict) -> np.ndarray:
+    def _task_success(self, state: dict):
         return state["package_in_bin"]
 
     def _task_terminations(self, state: dict) -> dict:
@@ -197,5 +204,5 @@ class PackageEnv(LocoManipEnv):
         # for one or two steps (docs/env.md, "Terminations"). A stretch that began away from the bin goes on
         # counting inside the near-bin zone, so the grace does not let the package be tossed into the zone.
         unsupported = ~state["package_supported"] & (~state["package_near_bin"] | (self.unsupported_steps > 0))
-        self.unsupported_steps = np.where(unsupported, self.unsupported_steps + 1, 0)
+        self.unsupported_steps = (self.unsupported_steps + 1) * unsupported  # the count, 0 where supported
         return {"package_unsupported": self.unsupported_steps > self.unsupported_grace_steps}

@@ -11,67 +11,76 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import torch
 
-State = dict  # name -> (N, ...) numpy array, built by the env and its task each step
+from curiosity_rl.envs.xp import ArrayContext, namespace
+
+State = dict  # name -> (N, ...) array of the env's namespace (envs/xp.py), built by the env and its task each step
 Params = dict  # the YAML's `rewards` section plus the task's reward parameters (_task_reward_params)
 
 
-def squared_norm(x: np.ndarray) -> np.ndarray:
+def squared_norm(x):
     """Sum of squares over the last axis: the penalty shape of Table 1."""
-    return np.sum(np.square(x), axis=-1)
+    return namespace(x).sum(x * x, axis=-1)
 
 
-def distance_kernel(dist: np.ndarray, scale: float) -> np.ndarray:
+def distance_kernel(dist, scale: float):
     """1 - tanh(d / scale): A.3.1's dense distance reward, 1 at the target and 0 far from it."""
-    return 1.0 - np.tanh(dist / scale)
+    return 1.0 - namespace(dist).tanh(dist / scale)
 
 
-def height(s: State, p: Params) -> np.ndarray:
+def as_float(flags):
+    """Boolean flags (or counts) as floats, 1.0 / 0.0; RewardManager casts every term to its own dtype."""
+    xp = namespace(flags)
+    return xp.astype(flags, xp.float64 if xp is np else xp.float32)
+
+
+def height(s: State, p: Params) :
     return s["base_height"]
 
 
-def upright(s: State, p: Params) -> np.ndarray:
+def upright(s: State, p: Params) :
     # (pi/2 - angle between base x-axis and world z) / (pi/2): 1 upright, 0 horizontal, -1 upside down.
-    return (np.pi / 2 - np.arccos(np.clip(s["base_x_up"], -1.0, 1.0))) / (np.pi / 2)
+    xp = namespace(s["base_x_up"])
+    return (np.pi / 2 - xp.acos(xp.clip(s["base_x_up"], -1.0, 1.0))) / (np.pi / 2)
 
 
-def straight_shoulders(s: State, p: Params) -> np.ndarray:
+def straight_shoulders(s: State, p: Params) :
     return -squared_norm(s["q_shoulders"])
 
 
-def straight_knees(s: State, p: Params) -> np.ndarray:
-    return np.exp(-squared_norm(s["q_knees"]))
+def straight_knees(s: State, p: Params) :
+    return namespace(s["q_knees"]).exp(-squared_norm(s["q_knees"]))
 
 
-def joint_torque(s: State, p: Params) -> np.ndarray:
+def joint_torque(s: State, p: Params) :
     return -squared_norm(s["torque"])
 
 
-def joint_acc(s: State, p: Params) -> np.ndarray:
+def joint_acc(s: State, p: Params) :
     return -squared_norm(s["joint_acc"])
 
 
-def joint_vel(s: State, p: Params) -> np.ndarray:
+def joint_vel(s: State, p: Params) :
     return -squared_norm(s["joint_vel"])
 
 
-def action_rate(s: State, p: Params) -> np.ndarray:
+def action_rate(s: State, p: Params) :
     return -squared_norm(s["action"] - s["prev_action"])
 
 
-def part_contact(s: State, p: Params) -> np.ndarray:
+def part_contact(s: State, p: Params) :
     # Robot parts touching the world without ending the episode (terminations.collision_parts leaves them out).
-    return -s["non_terminating_contacts"].sum(axis=1).astype(float)
+    return -as_float(namespace(s["non_terminating_contacts"]).sum(s["non_terminating_contacts"], axis=1))
 
 
-def termination(s: State, p: Params) -> np.ndarray:
+def termination(s: State, p: Params) :
     # An episode that ends early (any termination; time-outs are not terminations): without it, a robot whose
     # steps cost more than they pay does best by ending the episode at once (docs/results/package.md, section 4).
-    return -s["terminated"].astype(float)
+    return -as_float(s["terminated"])
 
 
 REWARD_GROUPS = ("task", "standing", "shaping", "dense")
@@ -79,7 +88,7 @@ REWARD_GROUPS = ("task", "standing", "shaping", "dense")
 
 @dataclass(frozen=True)
 class RewardTerm:
-    fn: Callable[[State, Params], np.ndarray]
+    fn: Callable[[State, Params], Any]  # (N,) array of the state's namespace
     group: str  # task | standing | shaping | dense: the schedule of A.1 scales standing and shaping
 
     def __post_init__(self):
@@ -122,10 +131,11 @@ class RewardManager:
         dt: policy step in seconds.
         num_envs: number of envs.
         task: the task's name, for error messages.
+        arrays: where the sums live (envs/xp.py; default numpy, float64).
     """
 
     def __init__(self, weights: dict, terms: dict[str, RewardTerm], params: Params, dt: float, num_envs: int,
-                 task: str = "this"):
+                 task: str = "this", arrays: ArrayContext | None = None):
         unknown = sorted(set(weights) - set(terms))
         if unknown:
             raise ValueError(f"unknown reward terms {unknown}; known terms of the {task} task: {sorted(terms)}")
@@ -138,9 +148,10 @@ class RewardManager:
         self.params = params
         self.dt = dt
         self.num_envs = num_envs
+        self.arrays = ArrayContext("numpy") if arrays is None else arrays
         self.group_scale = {group: 1.0 for group in REWARD_GROUPS}
-        self.episode_sums = {name: np.zeros(num_envs) for name in self.active}
-        self.last_group_rewards = {group: np.zeros(num_envs) for group in REWARD_GROUPS}  # of the last step
+        self.episode_sums = {name: self.arrays.zeros(num_envs) for name in self.active}
+        self.last_group_rewards = {group: self.arrays.zeros(num_envs) for group in REWARD_GROUPS}  # of the last step
 
     def set_group_scale(self, group: str, scale: float) -> None:
         """Scale a whole group of terms (the discovery-phase schedule of A.1)."""
@@ -148,24 +159,26 @@ class RewardManager:
             raise ValueError(f"unknown reward group {group!r}; known groups: {list(REWARD_GROUPS)}")
         self.group_scale[group] = float(scale)
 
-    def compute(self, state: State) -> np.ndarray:
-        """(N,) total reward of one policy step; updates the episode sums."""
-        total = np.zeros(self.num_envs)
-        groups = {group: np.zeros(self.num_envs) for group in REWARD_GROUPS}
+    def compute(self, state: State):
+        """(N,) total reward of one policy step, in the arrays' float dtype; updates the episode sums."""
+        xp, dtype = self.arrays.xp, self.arrays.float
+        total = self.arrays.zeros(self.num_envs)
+        groups = {group: self.arrays.zeros(self.num_envs) for group in REWARD_GROUPS}
         for name, weight in self.active.items():
             term = self.terms[name]
-            value = term.fn(state, self.params) * (weight * self.group_scale[term.group] * self.dt)
+            value = xp.astype(term.fn(state, self.params), dtype, copy=False) * (
+                weight * self.group_scale[term.group] * self.dt)
             self.episode_sums[name] += value
             groups[term.group] += value
             total = total + value
         self.last_group_rewards = groups
         return total
 
-    def pop_episode_sums(self, env_ids: np.ndarray, episode_length_s: float) -> dict:
+    def pop_episode_sums(self, env_ids, episode_length_s: float) -> dict:
         """Mean per-second episode sums of the given envs for logging; resets their sums."""
         log = {}
         for name, sums in self.episode_sums.items():
-            log[f"Episode_Reward/{name}"] = float(np.mean(sums[env_ids]) / episode_length_s)
+            log[f"Episode_Reward/{name}"] = float(sums[env_ids].mean()) / episode_length_s
             sums[env_ids] = 0.0
         return log
 

@@ -5,6 +5,9 @@ The whole task is this module, its YAML (experiments/examples/reach_target.yaml)
 every reset draws a target point (`randomization.target_pos`, world x, y, z); the task reward is +1 per
 second while a front wheel's centre is within `task.target.radius` of it, which is also the success
 condition. Curiosity state: the distance from the nearer front wheel to the target.
+
+Array code of the step path uses the env's namespace (`self.xp`: numpy, or torch on the warp backend) and
+writes host draws into the simulation through `self.arrays.asarray` (envs/xp.py), so the task runs on both.
 """
 
 from __future__ import annotations
@@ -15,16 +18,17 @@ from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.base_env import LocoManipEnv
 from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
 from curiosity_rl.envs.randomization import uniform_mean_range
-from curiosity_rl.envs.rewards import Params, RewardTerm, State
+from curiosity_rl.envs.rewards import Params, RewardTerm, State, as_float
+from curiosity_rl.envs.xp import mean, to_numpy
 
 TARGET_BODY = "target"  # the scene's marker body, moved to each episode's target
 
 
-def target_reached(s: State, p: Params) -> np.ndarray:
-    return (s["wheel_target_dist"] < p["target_radius"]).astype(float)
+def target_reached(s: State, p: Params):
+    return as_float(s["wheel_target_dist"] < p["target_radius"])
 
 
-def _wheel_target_dist(env, f: Frames) -> np.ndarray:
+def _wheel_target_dist(env, f: Frames):
     return env.wheel_target_dist()[:, None]
 
 
@@ -47,35 +51,36 @@ class ReachTargetEnv(LocoManipEnv):
             raise ValueError(f"task.target.radius must be > 0 m, got {self.target_radius}")
         self.target_body = self.model.body(TARGET_BODY).id
         self.body_pos = self.sim.expand("body_pos")
-        self.target_pos = np.zeros((self.num_envs, 3))
+        self.target_pos = self.arrays.zeros((self.num_envs, 3))
 
     def _task_reward_params(self) -> dict:
         return {"target_radius": self.target_radius}
 
-    def _task_randomize_model(self, ids: np.ndarray) -> None:
+    def _task_randomize_model(self, ids) -> None:
         rand = self.env_cfg["randomization"]
-        self.target_pos[ids] = uniform_mean_range(self.rng, rand["target_pos"], ids.size)
+        self.target_pos[ids] = self.arrays.asarray(uniform_mean_range(self.rng, rand["target_pos"], ids.shape[0]))
         self.body_pos[ids, self.target_body] = self.target_pos[ids]  # the marker that play.py shows
 
-    def wheel_target_dist(self) -> np.ndarray:
+    def wheel_target_dist(self):
         """(N,) distance from the nearer front wheel's centre to the target."""
         wheels = self.xpos[:, self.front_wheel_ids]
-        return np.linalg.norm(wheels - self.target_pos[:, None, :], axis=-1).min(axis=1)
+        return self.xp.min(self.xp.linalg.vector_norm(wheels - self.target_pos[:, None, :], axis=-1), axis=1)
 
     def _task_state(self, state: dict) -> None:
         state["wheel_target_dist"] = self.wheel_target_dist()
 
-    def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
-        return np.minimum(self.wheel_target_dist(), self.distance_clip)[:, None]
+    def _task_rnd_state(self, cam_pos: np.ndarray):
+        return self.xp.minimum(self.wheel_target_dist(), self.distance_clip)[:, None]
 
-    def _task_success(self, state: dict) -> np.ndarray:
+    def _task_success(self, state: dict):
         return state["wheel_target_dist"] < self.target_radius
 
     def _task_episode_parameters(self) -> dict[str, np.ndarray]:
-        return {f"target_{axis}": self.target_pos[:, i].copy() for i, axis in enumerate("xyz")}
+        target = np.array(to_numpy(self.target_pos))
+        return {f"target_{axis}": target[:, i] for i, axis in enumerate("xyz")}
 
     def monitor(self, env_id: int = 0) -> dict:
         return {"wheel_target_dist_m": float(self.wheel_target_dist()[env_id])}
 
     def _task_step_log(self, state: dict) -> dict:
-        return {"Metrics/wheel_target_dist": float(state["wheel_target_dist"].mean())}
+        return {"Metrics/wheel_target_dist": mean(state["wheel_target_dist"])}

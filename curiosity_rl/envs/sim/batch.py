@@ -1,44 +1,71 @@
-"""The CPU backend: `mujoco.batch.Batch` (MuJoCo 4.0), num_envs MjData of one MjModel on a thread pool."""
+"""The CPU backend: `mujoco.batch.Batch` (MuJoCo 4.0), num_envs MjData of one MjModel on a thread pool.
+
+Its arrays are numpy views of the batch (`env.sim.namespace: numpy`, the default), or torch tensors sharing
+their memory (`torch`: `torch.from_numpy`, zero-copy), which runs the env's torch path on the CPU: what the
+warp backend runs on a GPU, checked here against the numpy path (tests/test_xp.py).
+"""
 
 from __future__ import annotations
+
+import warnings
 
 import mujoco
 import mujoco.batch as mjb
 import numpy as np
+import torch
+
+from curiosity_rl.envs.xp import NAMESPACES, to_numpy
 
 
 class BatchSimulation:
     backend = "batch"
+    float_dtype = np.float64
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, sim_cfg: dict):
         nthread = int(sim_cfg["nthread"])
         if nthread < 0:
             raise ValueError(f"sim.nthread must be >= 0 (0: all cores), got {nthread}")
+        self.namespace = sim_cfg.get("namespace", "numpy")
+        if self.namespace not in NAMESPACES:
+            raise ValueError(f"sim.namespace must be one of {sorted(NAMESPACES)}, got {self.namespace!r}")
+        self.device = "cpu"
         self.model, self.num_envs = model, int(num_envs)
         self._batch = mjb.Batch(model, self.num_envs, nthread=nthread)
 
-    def bind(self, field: str) -> np.ndarray:
-        return self._batch.bind(field)
+    def _wrap(self, view: np.ndarray):
+        if self.namespace != "torch":
+            return view
+        with warnings.catch_warnings():
+            # MuJoCo's outputs (xpos, sensordata, ...) are read-only views; torch warns that it cannot mark a
+            # tensor read-only. The env never writes them.
+            warnings.filterwarnings("ignore", message="The given NumPy array is not writable")
+            return torch.from_numpy(view)
 
-    def expand(self, field: str) -> np.ndarray:
-        return self._batch.expand(field)
+    def _ids(self, ids):
+        return None if ids is None else np.asarray(to_numpy(ids), dtype=np.int64)
 
-    def apply_model(self, ids: np.ndarray) -> None:
-        self._batch.set_const(ids)
+    def bind(self, field: str):
+        return self._wrap(self._batch.bind(field))
 
-    def step(self, nstep: int = 1) -> np.ndarray:
+    def expand(self, field: str):
+        return self._wrap(self._batch.expand(field))
+
+    def apply_model(self, ids) -> None:
+        self._batch.set_const(self._ids(ids))
+
+    def step(self, nstep: int = 1):
         try:
             self._batch.step(nstep=nstep)
         except mjb.SimulationError as err:  # the other envs were stepped; these keep their failed state
-            return np.asarray(err.ids, dtype=int)
-        return np.zeros(0, dtype=int)
+            return self._wrap(np.asarray(err.ids, dtype=np.int64))
+        return self._wrap(np.zeros(0, dtype=np.int64))
 
-    def reset(self, ids: np.ndarray) -> None:
-        self._batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+    def reset(self, ids) -> None:
+        self._batch.reset(self._ids(ids), stage=mujoco.mjtStage.mjSTAGE_NONE)
 
-    def forward(self, ids: np.ndarray | None = None, positions_only: bool = False) -> None:
+    def forward(self, ids=None, positions_only: bool = False) -> None:
         stage = mujoco.mjtStage.mjSTAGE_POS if positions_only else mujoco.mjtStage.mjSTAGE_ACC
-        self._batch.forward(ids, stage=stage)
+        self._batch.forward(self._ids(ids), stage=stage)
 
     def env_model_and_data(self, env_id: int, model: mujoco.MjModel | None = None,
                            data: mujoco.MjData | None = None) -> tuple[mujoco.MjModel, mujoco.MjData]:

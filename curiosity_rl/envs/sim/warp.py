@@ -1,9 +1,9 @@
 """The MuJoCo Warp backend (`mujoco_warp`): num_envs worlds of one MjModel in one `mujoco_warp.Data`.
 
-What works: Warp's "cpu" device. There `wp.array.numpy()` of a contiguous array is a zero-copy numpy view, so
-`bind` and `expand` hand out live views exactly like the batch backend and the env runs unchanged (in
-float32, Warp's `float`). What does not, yet: a CUDA device. Its arrays cannot be numpy views; the next step
-is a zero-copy torch path (`wp.to_torch`) through the env, which this class does not fake: it refuses CUDA.
+Arrays: `env.sim.namespace: numpy` hands out `wp.array.numpy()` views, zero-copy on Warp's "cpu" device only;
+`torch` hands out `wp.to_torch` tensors, zero-copy on the CPU and on CUDA, and is what a CUDA device needs
+(the env's step path then runs in torch on the GPU: envs/xp.py). Warp computes in float32 (its `float`).
+Not done yet: CUDA-graph capture of the substep loop, per-step overflow checks without a host sync.
 
 Differences from the batch backend, all documented in docs/env.md ("Physics backend"):
     - no per-world error reporting: `step` returns no failed ids; a diverged world shows as a non-finite or
@@ -19,9 +19,12 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import torch
 
 import mujoco_warp as mjw  # optional (setup.py's `gpu` extra): curiosity_rl.envs.sim imports this module lazily
 import warp as wp
+
+from curiosity_rl.envs.xp import to_numpy
 
 # Overflow bits of `Data.overflow` that mean a buffer was too small, and the YAML key that sizes it. The
 # solver's ITERATIONS / LS_ITERATIONS bits are not errors (the batch backend does not report them either).
@@ -49,23 +52,27 @@ class WarpCapacityError(RuntimeError):
 
 class WarpSimulation:
     backend = "warp"
+    float_dtype = np.float32
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, sim_cfg: dict):
         self.model, self.num_envs = model, int(num_envs)
         self.nconmax, self.njmax = int(sim_cfg["nconmax"]), int(sim_cfg["njmax"])
         if self.nconmax < 1 or self.njmax < 1:
             raise ValueError(f"sim.nconmax and sim.njmax must be >= 1, got {self.nconmax}, {self.njmax}")
-        self.device = wp.get_device()
-        if self.device.is_cuda:
-            raise NotImplementedError(
-                f"the warp backend runs on Warp's cpu device only for now (default device: {self.device}): its "
-                "arrays are handed to the env as zero-copy numpy views, which CUDA memory cannot be; the zero-copy "
-                "torch path (wp.to_torch) is the next step (issue 13). Call warp.set_device('cpu') before "
-                "building the env to use it on the CPU.")
+        self.namespace = sim_cfg.get("namespace", "numpy")
+        if self.namespace not in ("numpy", "torch"):
+            raise ValueError(f"sim.namespace must be one of ['numpy', 'torch'], got {self.namespace!r}")
+        self.wp_device = wp.get_device()
+        if self.wp_device.is_cuda and self.namespace != "torch":
+            raise ValueError(
+                f"the warp backend on {self.wp_device} needs env.sim.namespace: torch (CUDA memory cannot be a numpy "
+                "view); numpy views work on Warp's cpu device only (warp.set_device('cpu'))")
+        self.torch_device = wp.device_to_torch(self.wp_device)
+        self.device = self.torch_device  # of the arrays it hands out (the seam's `device`)
         # Warp never auto-resets (put_model refuses the flag); the env detects diverged states itself.
         self._mjm = model.__copy__()
         self._mjm.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
-        with wp.ScopedDevice(self.device):
+        with wp.ScopedDevice(self.wp_device):
             self._m = mjw.put_model(self._mjm)
             for name in _SET_CONST_OUTPUTS:
                 self._batch_model_field(name)
@@ -89,11 +96,24 @@ class WarpSimulation:
             self._expanded[field] = self._view(self._batch_model_field(field))
         return self._expanded[field]
 
-    def _view(self, array: "wp.array") -> np.ndarray:
-        view = array.numpy()  # zero-copy on the cpu device; checked, as a copy would silently decouple the env
+    def _view(self, array: "wp.array"):
+        """A zero-copy view (checked: a copy would silently decouple the env from the simulation)."""
+        if self.namespace == "torch":
+            view = wp.to_torch(array)
+            if array.size and view.data_ptr() != array.ptr:
+                raise RuntimeError("warp backend: wp.to_torch did not return a view of the Warp array")
+            return view
+        view = array.numpy()
         if array.size and view.ctypes.data != array.ptr:
             raise RuntimeError("warp backend: array.numpy() did not return a view of the Warp array")
         return view
+
+    def _ids(self, ids) -> np.ndarray:
+        return np.asarray(to_numpy(ids), dtype=np.int64)
+
+    def _empty_ids(self):
+        ids = np.zeros(0, dtype=np.int64)
+        return torch.from_numpy(ids).to(self.torch_device) if self.namespace == "torch" else ids
 
     def _batch_model_field(self, name: str) -> "wp.array":
         """Give a Model field (spec shape ("*", ...)) a leading dimension of num_envs, filled with its values."""
@@ -106,7 +126,7 @@ class WarpSimulation:
             host = array.numpy()
             values = np.ascontiguousarray(np.broadcast_to(host, (self.num_envs,) + host.shape[1:]))
             array = wp.array(values, dtype=array.dtype, shape=(self.num_envs,) + array.shape[1:],
-                             device=self.device)
+                             device=self.wp_device)
             array._is_batched = True
             setattr(self._m, name, array)
         return array
@@ -124,17 +144,17 @@ class WarpSimulation:
         Raises:
             WarpCapacityError: a contact or constraint buffer overflowed (contacts or rows were dropped).
         """
-        with wp.ScopedDevice(self.device):
+        with wp.ScopedDevice(self.wp_device):
             for _ in range(int(nstep)):
                 mjw.step(self._m, self._d)
         self._check_overflow()
-        return np.zeros(0, dtype=int)
+        return self._empty_ids()
 
-    def reset(self, ids: np.ndarray) -> None:
-        mask = self._reset_mask.numpy()
-        mask[:] = False
-        mask[np.asarray(ids, dtype=int)] = True
-        with wp.ScopedDevice(self.device):
+    def reset(self, ids) -> None:
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[self._ids(ids)] = True
+        wp.copy(self._reset_mask, wp.array(mask, dtype=bool, device=self.wp_device))
+        with wp.ScopedDevice(self.wp_device):
             mjw.reset_data(self._m, self._d, reset=self._reset_mask)
 
     def forward(self, ids: np.ndarray | None = None, positions_only: bool = False) -> None:
@@ -148,10 +168,12 @@ class WarpSimulation:
         self._on_worlds(ids, run)
 
     def _on_worlds(self, ids: np.ndarray | None, run) -> None:
-        others = (np.zeros(0, dtype=int) if ids is None
-                  else np.setdiff1d(np.arange(self.num_envs), np.asarray(ids, dtype=int)))
-        kept = {name: view[others] for name, view in self._bound.items()} if others.size else {}
-        with wp.ScopedDevice(self.device):
+        others = (np.zeros(0, dtype=np.int64) if ids is None
+                  else np.setdiff1d(np.arange(self.num_envs), self._ids(ids)))
+        if self.namespace == "torch":
+            others = torch.from_numpy(others).to(self.torch_device)
+        kept = {name: view[others] for name, view in self._bound.items()} if others.shape[0] else {}
+        with wp.ScopedDevice(self.wp_device):
             run()
         for name, rows in kept.items():
             self._bound[name][others] = rows
@@ -179,9 +201,9 @@ class WarpSimulation:
         if data is None:
             data = mujoco.MjData(model)
         for name, values in self._expanded.items():
-            getattr(model, name)[:] = values[env_id].reshape(getattr(model, name).shape)
+            getattr(model, name)[:] = to_numpy(values[env_id]).reshape(getattr(model, name).shape)
         if self._expanded:
             mujoco.mj_setConst(model, data)
-        with wp.ScopedDevice(self.device):
+        with wp.ScopedDevice(self.wp_device):
             mjw.get_data_into(data, self._mjm, self._d, world_id=env_id)
         return model, data
