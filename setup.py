@@ -13,7 +13,8 @@ setup(
         "mujoco>=4.0,<5",
         "gymnasium>=1.0,<2",
         "tensordict",
-        "numpy",
+        "numpy>=2.0",   # the array API in its main namespace (envs/xp.py)
+        "array-api-compat>=1.11,<2",   # torch under the array API's names (envs/xp.py)
         "pyyaml",
         "rerun-sdk>=0.41,<0.42",
         "imageio[ffmpeg]",

@@ -61,6 +61,9 @@ def current_rank(environ=None) -> Rank:
 def rank_device(device: str, rank: Rank, cuda_available: bool) -> str:
     """The torch device of PPO for this rank: `cuda:<LOCAL_RANK>` under torchrun."""
     if not rank.distributed:
+        if str(device).startswith("cuda") and not cuda_available:
+            raise ValueError(f"the run's device is {device!r} (--profile gpu or --device), but torch sees no GPU "
+                             f"here (torch.cuda.is_available() is False): use --profile cpu or --device cpu")
         return device
     if not str(device).startswith("cuda"):
         raise ValueError(f"torchrun (WORLD_SIZE={rank.world_size}) trains one rank per GPU with rsl_rl's NCCL "

@@ -77,7 +77,9 @@ def train(args: argparse.Namespace) -> Path:
     torch.manual_seed(int(cfg["env"]["seed"]))
     # The env and the runner are built before anything is written: a config they refuse leaves no run
     # directory behind that a corrected command would then have to --resume.
-    env = make(args.task, cfg=cfg, device="cpu")
+    # The torch namespace hands PPO the simulation's own tensors: the env lives on PPO's device (warp on a GPU).
+    env_device = device if cfg["env"]["sim"]["namespace"] == "torch" else "cpu"
+    env = make(args.task, cfg=cfg, device=env_device)
     train_cfg = R.runner_cfg(cfg)
     runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=device)  # its logger is replaced below
     if rank.writes:

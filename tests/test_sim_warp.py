@@ -148,7 +148,7 @@ def test_cuda_device_needs_the_torch_namespace(model_and_cfg, monkeypatch):
     class FakeCuda:
         is_cuda = True
 
-    monkeypatch.setattr(backend.wp, "get_device", lambda: FakeCuda())
+    monkeypatch.setattr(backend.wp, "get_device", lambda *device: FakeCuda())
     with pytest.raises(ValueError, match="needs env.sim.namespace: torch"):
         _pair(model_and_cfg, 2)
 

@@ -281,6 +281,8 @@ class TestTorchrun:
 
         one, second = Rank(), Rank(world_size=2, rank=1, local_rank=1, local_world_size=2)
         assert rank_device("cpu", one, False) == "cpu"
+        with pytest.raises(ValueError, match="torch sees no GPU here"):
+            rank_device("cuda", one, False)  # --profile gpu on a machine without one
         assert rank_device("cuda", second, True) == "cuda:1"
         with pytest.raises(ValueError, match="pass --profile gpu"):
             rank_device("cpu", second, True)

@@ -86,3 +86,22 @@ def test_array_context():
     np.testing.assert_array_equal(to_numpy(torch.tensor([1.0, 2.0])), [1.0, 2.0])
     with pytest.raises(ValueError, match="array namespace must be one of"):
         ArrayContext("cupy")
+
+
+def test_training_on_the_torch_path(tmp_path):
+    from curiosity_rl import train as T
+    from tests.test_train import TINY, _rows
+
+    args = ["--run-dir", str(tmp_path), *TINY, "--task", "package", "--max-iterations", "2",
+            "--set", "env.sim.namespace=torch", "--set", "env.episode_length_s=0.1"]
+    assert T.main(args) == 0
+    rows = _rows(tmp_path / "package" / "curiosity_cw100_seed0")
+    assert len(rows) == 2 and float(rows[1]["Metrics/success_rate"]) == 0.0
+
+
+def test_gpu_profile_runs_warp_on_the_torch_path():
+    from curiosity_rl import train as T
+
+    cfg = T.resolve_config(T.build_parser().parse_args(["--task", "push_door", "--profile", "gpu"]))
+    assert cfg["env"]["sim"]["backend"] == "warp" and cfg["env"]["sim"]["namespace"] == "torch"
+    assert cfg["run"]["device"] == "cuda" and cfg["env"]["num_envs"] == 4096

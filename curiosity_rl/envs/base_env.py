@@ -47,7 +47,8 @@ class LocoManipEnv(VecEnv):
 
     Args:
         cfg: the resolved experiment config (the env reads its `env` section).
-        device: torch device of the returned tensors (the simulation runs on the CPU).
+        device: torch device of the returned tensors, and where a GPU physics backend (warp) runs; the batch
+            backend runs on the CPU.
     """
 
     task_kind: str = ""  # what the config's env.task.kind must say
@@ -93,7 +94,7 @@ class LocoManipEnv(VecEnv):
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
 
         self._setup_robot(ecfg["control"])
-        self.sim = make_simulation(self.model, self.num_envs, sim)
+        self.sim = make_simulation(self.model, self.num_envs, sim, self.device)
         # The step path's arrays: numpy (batch) or torch on the simulation's device (envs/xp.py).
         self.arrays = ArrayContext(self.sim.namespace, self.sim.device, self.sim.float_dtype)
         self.xp = self.arrays.xp

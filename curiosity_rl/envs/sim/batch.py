@@ -21,7 +21,8 @@ class BatchSimulation:
     backend = "batch"
     float_dtype = np.float64
 
-    def __init__(self, model: mujoco.MjModel, num_envs: int, sim_cfg: dict):
+    def __init__(self, model: mujoco.MjModel, num_envs: int, sim_cfg: dict, device="cpu"):
+        """`device` is not used: the batch runs on the CPU, and the env moves its outputs to its device."""
         nthread = int(sim_cfg["nthread"])
         if nthread < 0:
             raise ValueError(f"sim.nthread must be >= 0 (0: all cores), got {nthread}")

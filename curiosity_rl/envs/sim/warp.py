@@ -54,7 +54,8 @@ class WarpSimulation:
     backend = "warp"
     float_dtype = np.float32
 
-    def __init__(self, model: mujoco.MjModel, num_envs: int, sim_cfg: dict):
+    def __init__(self, model: mujoco.MjModel, num_envs: int, sim_cfg: dict, device="cpu"):
+        """The worlds live on Warp's device of the env's torch `device` ("cpu", "cuda", "cuda:1")."""
         self.model, self.num_envs = model, int(num_envs)
         self.nconmax, self.njmax = int(sim_cfg["nconmax"]), int(sim_cfg["njmax"])
         if self.nconmax < 1 or self.njmax < 1:
@@ -62,7 +63,7 @@ class WarpSimulation:
         self.namespace = sim_cfg.get("namespace", "numpy")
         if self.namespace not in ("numpy", "torch"):
             raise ValueError(f"sim.namespace must be one of ['numpy', 'torch'], got {self.namespace!r}")
-        self.wp_device = wp.get_device()
+        self.wp_device = wp.get_device(str(device))
         if self.wp_device.is_cuda and self.namespace != "torch":
             raise ValueError(
                 f"the warp backend on {self.wp_device} needs env.sim.namespace: torch (CUDA memory cannot be a numpy "
