@@ -17,7 +17,19 @@ def task(request):
     return request.param
 
 
+# The physics and array set-ups the contract holds on: batch with the numpy and the torch step path, and warp
+# (torch path, Warp's cpu device) where mujoco_warp is installed.
+SIMS = {"batch": {"backend": "batch"}, "batch_torch": {"backend": "batch", "namespace": "torch"},
+        "warp": {"backend": "warp", "namespace": "torch"}}
+
+
 class TestContract:
+    @pytest.fixture(params=sorted(SIMS))
+    def sim(self, request):
+        if request.param == "warp":
+            pytest.importorskip("mujoco_warp", reason='the warp backend needs mujoco_warp: pip install -e ".[gpu]"')
+        return SIMS[request.param]
+
     # (policy observation, curiosity state) widths: Table 2 and the 5-dimensional curiosity states of 3.3 and
     # 3.4 for the paper's tasks; other tasks are held to what their observation terms declare.
     EXPECTED_DIMS = {"push_door": (63, 5), "pull_door": (63, 5), "package": (66, 5)}
@@ -27,8 +39,8 @@ class TestContract:
             return self.EXPECTED_DIMS[task]
         return ROBOT_OBS_DIM + sum(t.width for t in env.obs_terms if t.group == "policy"), None
 
-    def test_attributes(self, task):
-        env = make(task, 4, seed=0)
+    def test_attributes(self, task, sim):
+        env = make(task, 4, seed=0, sim=sim)
         assert isinstance(env, VecEnv)
         assert env.num_envs == 4 and env.num_actions == 16
         assert env.max_episode_length == 400  # 8 s at 50 Hz
@@ -37,8 +49,8 @@ class TestContract:
         assert env.episode_length_buf.shape == (4,) and env.episode_length_buf.dtype == torch.long
         assert isinstance(env.cfg, dict) and env.device == torch.device("cpu")
 
-    def test_observation_groups_and_shapes(self, task):
-        env = make(task, 4, seed=0)
+    def test_observation_groups_and_shapes(self, task, sim):
+        env = make(task, 4, seed=0, sim=sim)
         obs = env.get_observations()
         policy_dim, rnd_dim = self.expected_dims(task, env)
         assert isinstance(obs, TensorDict)
@@ -49,8 +61,8 @@ class TestContract:
             assert space.shape == (obs[key].shape[1],)
         assert env.single_action_space.shape == (16,)
 
-    def test_step_returns(self, task):
-        env = make(task, 4, seed=0)
+    def test_step_returns(self, task, sim):
+        env = make(task, 4, seed=0, sim=sim)
         obs, rew, dones, extras = env.step(torch.zeros(4, 16))
         assert isinstance(obs, TensorDict) and obs.batch_size == torch.Size([4])
         assert rew.shape == (4,) and rew.dtype == torch.float32
@@ -60,10 +72,10 @@ class TestContract:
         for value in obs.values():
             assert value.dtype == torch.float32 and torch.isfinite(value).all()
 
-    def test_one_rsl_rl_ppo_iteration(self, task, tmp_path):
+    def test_one_rsl_rl_ppo_iteration(self, task, sim, tmp_path):
         from rsl_rl.runners import OnPolicyRunner
 
-        env = make(task, 4, seed=0)
+        env = make(task, 4, seed=0, sim=sim)
         train_cfg = {
             "num_steps_per_env": 4, "save_interval": 100, "run_name": "", "logger": "tensorboard",
             "obs_groups": {"actor": ["policy"], "critic": ["critic"], "rnd_state": ["rnd_state"]},
