@@ -16,6 +16,7 @@ env:
                                  # views on the CPU, the torch path checked against numpy; warp on CUDA: torch)
     nconmax: 64                  # warp only: contacts per world, pooled over all worlds (random actions: max 11)
     njmax: 256                   # warp only: constraint rows per world, a hard per-world limit (max seen 46)
+    cuda_graph: true             # warp on CUDA only: capture the substep loop in a CUDA graph
     solver: newton
     iterations: 20
     ls_iterations: 10

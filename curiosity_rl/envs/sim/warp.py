@@ -3,7 +3,10 @@
 Arrays: `env.sim.namespace: numpy` hands out `wp.array.numpy()` views, zero-copy on Warp's "cpu" device only;
 `torch` hands out `wp.to_torch` tensors, zero-copy on the CPU and on CUDA, and is what a CUDA device needs
 (the env's step path then runs in torch on the GPU: envs/xp.py). Warp computes in float32 (its `float`).
-Not done yet: CUDA-graph capture of the substep loop, per-step overflow checks without a host sync.
+On CUDA (written, not yet run on a GPU here): Warp keeps its own stream, and every call orders it after the
+torch stream that wrote the inputs and before the torch reads of the results (`_ordered`); the substep loop
+of `step` is captured once per substep count in a CUDA graph (`env.sim.cuda_graph`), captured again if a
+Model array is replaced (`expand` after the first step). Not done yet: the overflow check without a host sync.
 
 Differences from the batch backend, all documented in docs/env.md ("Physics backend"):
     - no per-world error reporting: `step` returns no failed ids; a diverged world shows as a non-finite or
@@ -16,6 +19,8 @@ Differences from the batch backend, all documented in docs/env.md ("Physics back
 """
 
 from __future__ import annotations
+
+import contextlib
 
 import mujoco
 import numpy as np
@@ -70,6 +75,8 @@ class WarpSimulation:
                 "view); numpy views work on Warp's cpu device only (warp.set_device('cpu'))")
         self.torch_device = wp.device_to_torch(self.wp_device)
         self.device = self.torch_device  # of the arrays it hands out (the seam's `device`)
+        self.use_graph = bool(sim_cfg.get("cuda_graph", True)) and self.wp_device.is_cuda
+        self._graphs: dict[int, object] = {}  # substeps -> captured CUDA graph of the step loop
         # Warp never auto-resets (put_model refuses the flag); the env detects diverged states itself.
         self._mjm = model.__copy__()
         self._mjm.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
@@ -130,6 +137,7 @@ class WarpSimulation:
                              device=self.wp_device)
             array._is_batched = True
             setattr(self._m, name, array)
+            self._graphs = {}  # captured graphs point at the replaced array
         return array
 
     # ------------------------------------------------------------------ simulation
@@ -138,6 +146,25 @@ class WarpSimulation:
         they already had; their bound arrays are put back (set_const's restore pass runs kinematics)."""
         self._on_worlds(ids, lambda: mjw.set_const(self._m, self._d))
 
+    @contextlib.contextmanager
+    def _ordered(self):
+        """Run Warp work on its device; on CUDA order Warp's stream after the caller's torch stream (the env's
+        writes) and the torch stream after Warp's (the env's reads)."""
+        if not self.wp_device.is_cuda:
+            with wp.ScopedDevice(self.wp_device):
+                yield
+            return
+        caller = torch.cuda.current_stream(self.torch_device)
+        warp_stream = wp.stream_to_torch(wp.get_stream(self.wp_device))
+        warp_stream.wait_stream(caller)
+        with wp.ScopedDevice(self.wp_device):
+            yield
+        caller.wait_stream(warp_stream)
+
+    def _step_loop(self, nstep: int) -> None:
+        for _ in range(nstep):
+            mjw.step(self._m, self._d)
+
     def step(self, nstep: int = 1) -> np.ndarray:
         """Advance every world `nstep` steps. Warp has no per-world error reporting: the returned id array is
         always empty, and a diverged world keeps its (non-finite) state for the env's instability check.
@@ -145,17 +172,25 @@ class WarpSimulation:
         Raises:
             WarpCapacityError: a contact or constraint buffer overflowed (contacts or rows were dropped).
         """
-        with wp.ScopedDevice(self.wp_device):
-            for _ in range(int(nstep)):
-                mjw.step(self._m, self._d)
+        nstep = int(nstep)
+        with self._ordered():
+            if not self.use_graph:
+                self._step_loop(nstep)
+            elif nstep in self._graphs:
+                wp.capture_launch(self._graphs[nstep])
+            else:  # the capture records the launches without running them: launch it once now
+                with wp.ScopedCapture() as capture:
+                    self._step_loop(nstep)
+                self._graphs[nstep] = capture.graph
+                wp.capture_launch(capture.graph)
         self._check_overflow()
         return self._empty_ids()
 
     def reset(self, ids) -> None:
         mask = np.zeros(self.num_envs, dtype=bool)
         mask[self._ids(ids)] = True
-        wp.copy(self._reset_mask, wp.array(mask, dtype=bool, device=self.wp_device))
-        with wp.ScopedDevice(self.wp_device):
+        with self._ordered():
+            wp.copy(self._reset_mask, wp.array(mask, dtype=bool, device=self.wp_device))
             mjw.reset_data(self._m, self._d, reset=self._reset_mask)
 
     def forward(self, ids: np.ndarray | None = None, positions_only: bool = False) -> None:
@@ -174,7 +209,7 @@ class WarpSimulation:
         if self.namespace == "torch":
             others = torch.from_numpy(others).to(self.torch_device)
         kept = {name: view[others] for name, view in self._bound.items()} if others.shape[0] else {}
-        with wp.ScopedDevice(self.wp_device):
+        with self._ordered():
             run()
         for name, rows in kept.items():
             self._bound[name][others] = rows
