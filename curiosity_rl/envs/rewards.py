@@ -208,7 +208,8 @@ class RewardSchedule:
     last `ramp_start_window` iterations reaches `ramp_start_success`, and the discovery scale holds until then.
     An iteration's success is what metrics.csv logs as `Metrics/success_rate` (the mean over the iteration's
     steps that ended episodes of their success fractions, in float32 as rsl_rl's logger averages it), so that a
-    resumed run replays the logged values (`replay`) to the same decision.
+    resumed run replays the logged values (`replay`) to the same decision (exactly with PPO on the CPU; with its
+    logger on a GPU the two means may differ in the last bit, which matters only at the threshold itself).
     """
 
     def __init__(self, cfg: dict):
