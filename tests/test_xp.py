@@ -64,9 +64,9 @@ def test_torch_path_with_dc_motors_quadruped_spawns_and_clipped_rewards():
 
 def test_torch_views_share_the_simulation_memory():
     env = make("push_door", 2, seed=0, sim={"namespace": "torch", "nthread": 1})
-    batch_qpos = env.sim._batch.bind("qpos")
     env.qpos[1, 0] = 0.25
-    assert batch_qpos[1, 0] == 0.25  # the tensor is the batch's memory, not a copy
+    _, data = env.sim.env_model_and_data(1)
+    assert data.qpos[0] == 0.25  # the tensor is the simulation's memory, not a copy
 
 
 def test_unknown_namespace_names_the_accepted_ones():
