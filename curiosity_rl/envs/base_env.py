@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import copy as copy_module
 import functools
-import math
 import operator
 import time
 from pathlib import Path
