@@ -1,7 +1,8 @@
 """The vectorised wheeled-legged robot env, shared by every task (door, package, the example tasks).
 
 All envs live in one simulation of the `envs/sim` seam (`mujoco.batch` on a C thread pool by default);
-everything in the step and reset paths works on whole (num_envs, ...) arrays. A task is a subclass that
+everything in the step and reset paths works on whole (num_envs, ...) arrays of the simulation's array
+namespace (`self.xp`: numpy, or torch on the simulation's device; envs/xp.py). A task is a subclass that
 declares, as class attributes, its scene MJCF (`scene_xml`), observation terms, reward terms, randomisation
 keys, OOD sweeps and the paper's results, and adds its scene edits, curiosity state, success condition and
 terminations through `edit_scene` and the `_task_*` hooks (docs/env.md "Adding a task").
