@@ -98,6 +98,9 @@ class LocoManipEnv(VecEnv):
         # The step path's arrays: numpy (batch) or torch on the simulation's device (envs/xp.py).
         self.arrays = ArrayContext(self.sim.namespace, self.sim.device, self.sim.float_dtype)
         self.xp = self.arrays.xp
+        # The observation noise's generator on a GPU (_uniform_noise); None where host draws are used.
+        on_gpu = self.arrays.torch and self.arrays.device.type != "cpu"
+        self._device_rng = torch.Generator(self.arrays.device).manual_seed(int(ecfg["seed"])) if on_gpu else None
         self._bind()
         self._task_setup()
         self._to_arrays("act_qadr", "act_dadr", "default_joint_pos", "wheel_ids", "front_wheel_ids",
@@ -559,8 +562,7 @@ class LocoManipEnv(VecEnv):
         for term, value in zip(self.policy_terms, pieces):
             if term.fov:
                 visible[term.name] = (in_fov(value, self.fov_half_angle) if self.fov_enabled
-                                      else xp.ones(self.num_envs, dtype=self.arrays.bool_dtype(),
-                                                   **self._device_kw()))
+                                      else self.arrays.ones(self.num_envs, dtype=self.arrays.bool_dtype()))
                 policy[~visible[term.name], offset: offset + term.width] = 0.0
             offset += term.width
         self.visible = visible  # read by the critic terms and the logs
@@ -575,22 +577,13 @@ class LocoManipEnv(VecEnv):
     def _to_torch(self, array) -> torch.Tensor:
         return self.arrays.to_torch(array, self.device)
 
-    def _device_kw(self) -> dict:
-        """The `device=` argument of array creation in the env's namespace (none for numpy)."""
-        return {"device": self.arrays.device} if self.arrays.torch else {}
-
     def _uniform_noise(self, shape: tuple[int, ...]):
         """U(0, 1) float32 draws for the observation noise: the env's numpy generator (float32 draws cost half
         of float64), so that the torch path on the CPU draws what the numpy path draws; torch's own generator
         on a GPU, where a host draw would cross to the device every step."""
-        if self.arrays.torch and self.arrays.device.type != "cpu":
-            if getattr(self, "_torch_rng", None) is None:
-                self._torch_rng = torch.Generator(self.arrays.device).manual_seed(int(self.env_cfg["seed"]))
-            return torch.rand(shape, generator=self._torch_rng, device=self.arrays.device)
-        return self.arrays.asarray(self.rng.random(shape, dtype=np.float32), dtype=self._float32())
-
-    def _float32(self):
-        return torch.float32 if self.arrays.torch else np.float32
+        if self._device_rng is not None:
+            return torch.rand(shape, generator=self._device_rng, device=self.arrays.device)
+        return self.arrays.asarray(self.rng.random(shape, dtype=np.float32), dtype=self.arrays.float32_dtype())
 
     # ------------------------------------------------------------------ reset and randomisation
     def _reset_envs(self, ids) -> None:

@@ -50,20 +50,20 @@ def set_handle_standoff(spec: mujoco.MjSpec, standoff: float) -> None:
 
 
 # ---------------------------------------------------------------- reward terms (Table 1, A.3.1)
-def door_opened(s: State, p: Params) :
+def door_opened(s: State, p: Params):
     lo, hi = p["success_range"]
     return as_float((s["q_hinge"] > lo) & (s["q_hinge"] < hi))
 
 
-def dense_wheel_handle(s: State, p: Params) :
+def dense_wheel_handle(s: State, p: Params):
     return distance_kernel(s["wheel_handle_dist"], p["dense_distance_scale"])
 
 
-def dense_handle_angle(s: State, p: Params) :
+def dense_handle_angle(s: State, p: Params):
     return s["q_handle"]
 
 
-def dense_hinge_angle(s: State, p: Params) :
+def dense_hinge_angle(s: State, p: Params):
     return namespace(s["q_hinge"]).clip(s["q_hinge"], 0.0, p["dense_hinge_clip"])
 
 
@@ -77,23 +77,23 @@ HANDLE_HEIGHT_SWEEP = Sweep(_handle_height_overrides, (0.0, 0.1, 0.2, 0.3, 0.4),
 
 
 # ---------------------------------------------------------------- observation terms (Table 2)
-def _base_height(env, f: Frames) :
+def _base_height(env, f: Frames):
     return f.base_pos[:, 2:3]
 
 
-def _door_joint_pos(env, f: Frames) :
+def _door_joint_pos(env, f: Frames):
     return env.qpos[:, env.door_qadr]
 
 
-def _door_joint_vel(env, f: Frames) :
+def _door_joint_vel(env, f: Frames):
     return env.qvel[:, env.door_dadr]
 
 
-def _unlocked(env, f: Frames) :
+def _unlocked(env, f: Frames):
     return env.xp.astype(env.unlocked[:, None], env.arrays.float)
 
 
-def _handle_visible(env, f: Frames) :
+def _handle_visible(env, f: Frames):
     return env.xp.astype(env.visible["handle"][:, None], env.arrays.float)
 
 
@@ -202,7 +202,7 @@ class DoorEnv(LocoManipEnv):
         return xp.concat([self.qpos[:, self.door_qadr], self.qvel[:, self.door_dadr],
                           xp.minimum(dist, self.distance_clip)[:, None]], axis=1)
 
-    def _task_success(self, state: dict) :
+    def _task_success(self, state: dict):
         lo, hi = self.success_range
         return (state["q_hinge"] > lo) & (state["q_hinge"] < hi)
 

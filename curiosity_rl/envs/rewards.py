@@ -38,46 +38,46 @@ def as_float(flags):
     return xp.astype(flags, xp.float64 if xp is np else xp.float32)
 
 
-def height(s: State, p: Params) :
+def height(s: State, p: Params):
     return s["base_height"]
 
 
-def upright(s: State, p: Params) :
+def upright(s: State, p: Params):
     # (pi/2 - angle between base x-axis and world z) / (pi/2): 1 upright, 0 horizontal, -1 upside down.
     xp = namespace(s["base_x_up"])
     return (np.pi / 2 - xp.acos(xp.clip(s["base_x_up"], -1.0, 1.0))) / (np.pi / 2)
 
 
-def straight_shoulders(s: State, p: Params) :
+def straight_shoulders(s: State, p: Params):
     return -squared_norm(s["q_shoulders"])
 
 
-def straight_knees(s: State, p: Params) :
+def straight_knees(s: State, p: Params):
     return namespace(s["q_knees"]).exp(-squared_norm(s["q_knees"]))
 
 
-def joint_torque(s: State, p: Params) :
+def joint_torque(s: State, p: Params):
     return -squared_norm(s["torque"])
 
 
-def joint_acc(s: State, p: Params) :
+def joint_acc(s: State, p: Params):
     return -squared_norm(s["joint_acc"])
 
 
-def joint_vel(s: State, p: Params) :
+def joint_vel(s: State, p: Params):
     return -squared_norm(s["joint_vel"])
 
 
-def action_rate(s: State, p: Params) :
+def action_rate(s: State, p: Params):
     return -squared_norm(s["action"] - s["prev_action"])
 
 
-def part_contact(s: State, p: Params) :
+def part_contact(s: State, p: Params):
     # Robot parts touching the world without ending the episode (terminations.collision_parts leaves them out).
     return -as_float(namespace(s["non_terminating_contacts"]).sum(s["non_terminating_contacts"], axis=1))
 
 
-def termination(s: State, p: Params) :
+def termination(s: State, p: Params):
     # An episode that ends early (any termination; time-outs are not terminations): without it, a robot whose
     # steps cost more than they pay does best by ending the episode at once (docs/results/package.md, section 4).
     return -as_float(s["terminated"])

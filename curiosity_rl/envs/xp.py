@@ -24,13 +24,22 @@ def namespace(*arrays: Any):
     return torch_xp if any(isinstance(a, torch.Tensor) for a in arrays) else np
 
 
-def is_torch(xp) -> bool:
-    return xp is torch_xp
+def sim_namespace(sim_cfg: dict) -> str:
+    """The `env.sim.namespace` a simulation hands out its arrays in, checked."""
+    name = sim_cfg.get("namespace", "numpy")
+    if name not in NAMESPACES:
+        raise ValueError(f"sim.namespace must be one of {sorted(NAMESPACES)}, got {name!r}")
+    return name
 
 
 def to_numpy(x) -> np.ndarray:
     """A host numpy array of `x` (a view for numpy arrays and CPU tensors)."""
     return x.detach().cpu().numpy() if isinstance(x, torch.Tensor) else np.asarray(x)
+
+
+def host_ids(ids) -> np.ndarray:
+    """Env ids of either namespace as a host int64 array (what MuJoCo's and Warp's host calls take)."""
+    return np.asarray(to_numpy(ids), dtype=np.int64)
 
 
 class ArrayContext:
@@ -74,11 +83,20 @@ class ArrayContext:
             return torch.zeros(shape, dtype=dtype, device=self.device)
         return np.zeros(shape, dtype=dtype)
 
+    def ones(self, shape, dtype=None):
+        dtype = self.float if dtype is None else dtype
+        if self.torch:
+            return torch.ones(shape, dtype=dtype, device=self.device)
+        return np.ones(shape, dtype=dtype)
+
     def bool_dtype(self):
         return torch.bool if self.torch else np.bool_
 
     def int_dtype(self):
         return torch.int64 if self.torch else np.int64
+
+    def float32_dtype(self):
+        return torch.float32 if self.torch else np.float32
 
     def to_torch(self, x, device, dtype=torch.float32) -> torch.Tensor:
         """An array of this namespace as a torch tensor for rsl_rl (zero-copy where device and dtype match)."""

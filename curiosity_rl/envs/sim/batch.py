@@ -14,7 +14,7 @@ import mujoco.batch as mjb
 import numpy as np
 import torch
 
-from curiosity_rl.envs.xp import NAMESPACES, to_numpy
+from curiosity_rl.envs.xp import host_ids, sim_namespace
 
 
 class BatchSimulation:
@@ -26,9 +26,7 @@ class BatchSimulation:
         nthread = int(sim_cfg["nthread"])
         if nthread < 0:
             raise ValueError(f"sim.nthread must be >= 0 (0: all cores), got {nthread}")
-        self.namespace = sim_cfg.get("namespace", "numpy")
-        if self.namespace not in NAMESPACES:
-            raise ValueError(f"sim.namespace must be one of {sorted(NAMESPACES)}, got {self.namespace!r}")
+        self.namespace = sim_namespace(sim_cfg)
         self.device = "cpu"
         self.model, self.num_envs = model, int(num_envs)
         self._batch = mjb.Batch(model, self.num_envs, nthread=nthread)
@@ -43,7 +41,7 @@ class BatchSimulation:
             return torch.from_numpy(view)
 
     def _ids(self, ids):
-        return None if ids is None else np.asarray(to_numpy(ids), dtype=np.int64)
+        return None if ids is None else host_ids(ids)
 
     def bind(self, field: str):
         return self._wrap(self._batch.bind(field))

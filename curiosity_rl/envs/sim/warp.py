@@ -29,7 +29,7 @@ import torch
 import mujoco_warp as mjw  # optional (setup.py's `gpu` extra): curiosity_rl.envs.sim imports this module lazily
 import warp as wp
 
-from curiosity_rl.envs.xp import to_numpy
+from curiosity_rl.envs.xp import host_ids, sim_namespace, to_numpy
 
 # Overflow bits of `Data.overflow` that mean a buffer was too small, and the YAML key that sizes it. The
 # solver's ITERATIONS / LS_ITERATIONS bits are not errors (the batch backend does not report them either).
@@ -65,9 +65,7 @@ class WarpSimulation:
         self.nconmax, self.njmax = int(sim_cfg["nconmax"]), int(sim_cfg["njmax"])
         if self.nconmax < 1 or self.njmax < 1:
             raise ValueError(f"sim.nconmax and sim.njmax must be >= 1, got {self.nconmax}, {self.njmax}")
-        self.namespace = sim_cfg.get("namespace", "numpy")
-        if self.namespace not in ("numpy", "torch"):
-            raise ValueError(f"sim.namespace must be one of ['numpy', 'torch'], got {self.namespace!r}")
+        self.namespace = sim_namespace(sim_cfg)
         self.wp_device = wp.get_device(str(device))
         if self.wp_device.is_cuda and self.namespace != "torch":
             raise ValueError(
@@ -115,9 +113,6 @@ class WarpSimulation:
         if array.size and view.ctypes.data != array.ptr:
             raise RuntimeError("warp backend: array.numpy() did not return a view of the Warp array")
         return view
-
-    def _ids(self, ids) -> np.ndarray:
-        return np.asarray(to_numpy(ids), dtype=np.int64)
 
     def _empty_ids(self):
         ids = np.zeros(0, dtype=np.int64)
@@ -188,7 +183,7 @@ class WarpSimulation:
 
     def reset(self, ids) -> None:
         mask = np.zeros(self.num_envs, dtype=bool)
-        mask[self._ids(ids)] = True
+        mask[host_ids(ids)] = True
         with self._ordered():
             wp.copy(self._reset_mask, wp.array(mask, dtype=bool, device=self.wp_device))
             mjw.reset_data(self._m, self._d, reset=self._reset_mask)
@@ -205,7 +200,7 @@ class WarpSimulation:
 
     def _on_worlds(self, ids: np.ndarray | None, run) -> None:
         others = (np.zeros(0, dtype=np.int64) if ids is None
-                  else np.setdiff1d(np.arange(self.num_envs), self._ids(ids)))
+                  else np.setdiff1d(np.arange(self.num_envs), host_ids(ids)))
         if self.namespace == "torch":
             others = torch.from_numpy(others).to(self.torch_device)
         kept = {name: view[others] for name, view in self._bound.items()} if others.shape[0] else {}
