@@ -7,12 +7,15 @@ none imports another's helpers.
         metrics.csv        one row per learning iteration (csv_logging)
         model_<it>.pt      rsl_rl checkpoints
         policy.onnx        the final policy, exported when the run reaches its iteration budget
+        fork.yaml          only in a run started with `train --fork-from`: the checkpoint it started from
+                           and how its config differs from that run's
 """
 
 from __future__ import annotations
 
 import copy
 import re
+import shutil
 from pathlib import Path
 
 import yaml
@@ -21,11 +24,12 @@ from curiosity_rl.config import ConfigError, drop_moved_keys, fill_legacy_values
 from curiosity_rl.csv_logging import METRICS_FILE
 
 CONFIG_FILE = "config.yaml"
+FORK_FILE = "fork.yaml"
 POLICY_FILE = "policy.onnx"
 CHECKPOINT_PATTERN = re.compile(r"model_(\d+)\.pt")
 
 __all__ = ["CONFIG_FILE", "METRICS_FILE", "POLICY_FILE", "EXECUTION_KEYS", "run_name", "run_path",
-           "checkpoint_path", "checkpoints", "latest_checkpoint", "check_run_dir", "write_config",
+           "checkpoint_path", "checkpoints", "latest_checkpoint", "check_run_dir", "check_fork", "write_fork", "write_config",
            "runner_cfg", "raise_keyboard_interrupt"]
 
 
@@ -130,6 +134,60 @@ def check_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
         raise ConfigError("--resume: the command line resolves to a different config than the run's:\n  "
                           + "\n  ".join(diffs) + hint)
     return checkpoint
+
+
+def check_fork(checkpoint: str | Path, cfg: dict) -> tuple[int, dict]:
+    """Check, without writing anything, that a new run with `cfg` may start from `checkpoint`, a
+    model_<it>.pt inside another run's directory; returns its iteration and how the configs differ.
+
+    A fork continues a run's learning under a changed config (a fine-tuning phase, an ablation from a
+    shared discovery phase): its iteration counter, and with it the reward schedule, goes on from the
+    checkpoint's. The network shapes are checked when the runner loads the checkpoint.
+    """
+    checkpoint = Path(checkpoint)
+    match = CHECKPOINT_PATTERN.fullmatch(checkpoint.name)
+    if match is None:
+        raise ConfigError(f"--fork-from: {checkpoint} is not named like a checkpoint, model_<iteration>.pt")
+    if not checkpoint.is_file():
+        found = ", ".join(p.name for _, p in checkpoints(checkpoint.parent)) or "none"
+        raise FileNotFoundError(f"--fork-from: no {checkpoint.name} in {checkpoint.parent} (checkpoints there: {found})")
+    source_config = checkpoint.parent / CONFIG_FILE
+    if not source_config.is_file():
+        raise FileNotFoundError(f"--fork-from: {checkpoint.parent} holds no {CONFIG_FILE}; a fork starts from a "
+                                f"checkpoint inside a run directory")
+    source = yaml.safe_load(source_config.read_text())
+    task, source_task = cfg["env"]["task"]["name"], source["env"]["task"]["name"]
+    if task != source_task:
+        raise ConfigError(f"--fork-from: {checkpoint} is of a {source_task} run; this command trains {task}")
+    drop_moved_keys(source, cfg, str(source_config))
+    fill_legacy_values(source)
+    _fill_missing_keys(source, cfg)
+    iteration = int(match.group(1))
+    if int(cfg["run"]["max_iterations"]) <= iteration + 1:
+        raise ConfigError(f"--fork-from: the fork goes on from iteration {iteration + 1}; --max-iterations "
+                          f"(now {cfg['run']['max_iterations']}) must be more than that")
+    differences = _config_differences(_without_execution_keys(source), _without_execution_keys(cfg))
+    return iteration, [d.replace(" (run) vs ", " (source) vs ") for d in differences]
+
+
+def write_fork(run_dir: Path, checkpoint: str | Path, iteration: int, differences: list[str]) -> Path:
+    """Start a forked run directory: the source run's metrics up to the checkpoint's iteration, the
+    checkpoint itself (so that --resume works as in any run) and fork.yaml; returns the copied checkpoint."""
+    checkpoint = Path(checkpoint)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    source_metrics = checkpoint.parent / METRICS_FILE
+    if source_metrics.is_file():
+        with source_metrics.open(newline="") as f:
+            lines = f.read().splitlines(keepends=True)
+        header, rows = lines[:1], lines[1:]
+        kept = [row for row in rows if int(float(row.split(",", 1)[0])) <= iteration]
+        (run_dir / METRICS_FILE).write_text("".join(header + kept))
+    copied = checkpoint_path(run_dir, iteration)
+    shutil.copyfile(checkpoint, copied)
+    record = {"forked_from": str(checkpoint.resolve()), "iteration": iteration,
+              "config_differences": differences}
+    (run_dir / FORK_FILE).write_text(yaml.safe_dump(record, sort_keys=False))
+    return copied
 
 
 def write_config(run_dir: Path, cfg: dict) -> None:

@@ -3,7 +3,9 @@
 The config is resolved in this order: the task's YAML, the reward formulation's overlay (sparse / dense),
 the profile (cpu / gpu), `--overlay` files, `--cw`, `--num-envs`, `--seed`, `--max-iterations`, then every
 `--set key=value`. The resolved config is written to the run directory, which is named
-`<run-dir>/<task>/<reward>[_cw<w>]_seed<s>/`. `--resume` continues a run from its last checkpoint.
+`<run-dir>/<task>/<reward>[_cw<w>]_seed<s>/`. `--resume` continues a run from its last checkpoint;
+`--fork-from <run>/model_<it>.pt` starts a new run from another run's checkpoint under a changed config (a
+fine-tuning phase, an ablation from a shared discovery phase), going on from that iteration.
 """
 
 from __future__ import annotations
@@ -65,10 +67,18 @@ def train(args: argparse.Namespace) -> Path:
     rank = current_rank()
     run_dir = R.run_path(args.run_dir, args.task, args.reward, cfg)  # named by the launch's seed, for every rank
     device = rank_device(args.device or cfg["run"]["device"], rank, torch.cuda.is_available())
+    fork = None
+    if args.fork_from is not None:
+        if args.resume:
+            raise ConfigError("--fork-from starts a new run from another run's checkpoint and --resume continues "
+                              "a run: pass one of them")
+        fork = R.check_fork(args.fork_from, cfg)  # (iteration, config differences)
     if rank.writes:
         checkpoint = R.check_run_dir(run_dir, cfg, args.resume)
     else:  # rank 0 checks and writes the run directory; the others only read the checkpoint to resume from
         checkpoint = R.latest_checkpoint(run_dir) if args.resume and run_dir.exists() else None
+    if fork is not None:
+        checkpoint = Path(args.fork_from)
     cfg = apply_to_config(cfg, rank)
 
     from rsl_rl.runners import OnPolicyRunner  # import here: keeps `--help` fast
@@ -82,8 +92,18 @@ def train(args: argparse.Namespace) -> Path:
     env = make(args.task, cfg=cfg, device=env_device)
     train_cfg = R.runner_cfg(cfg)
     runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=device)  # its logger is replaced below
+    if fork is not None:  # loaded before anything is written: networks of other shapes are refused here
+        try:
+            runner.load(str(checkpoint), map_location=device)
+        except RuntimeError as err:
+            raise ConfigError(f"--fork-from: {checkpoint} does not fit this config's networks "
+                              f"(train.actor, train.critic, rnd): {' '.join(str(err).split())[:300]}") from err
     if rank.writes:
         R.write_config(run_dir, cfg)
+        if fork is not None:
+            R.write_fork(run_dir, checkpoint, *fork)
+            print(f"forked {run_dir} from {checkpoint} (iteration {fork[0]}); config differences: "
+                  + ("; ".join(fork[1]) or "none"))
     writer_probe = CsvLogWriter(str(run_dir)) if rank.writes else None
     start = 0
     if checkpoint is not None:
@@ -145,6 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="dotted override, e.g. --set env.sim.decimation=2 (repeatable)")
     parser.add_argument("--device", default=None, help="torch device of PPO (default: the profile's)")
     parser.add_argument("--resume", action="store_true", help="continue the run from its last checkpoint")
+    parser.add_argument("--fork-from", default=None, metavar="CHECKPOINT",
+                        help="start this new run from another run's model_<it>.pt (its metrics up to <it> are "
+                             "copied; fork.yaml records the source and the config differences)")
     return parser
 
 

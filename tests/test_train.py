@@ -95,6 +95,70 @@ class TestRunDirectory:
         assert "no run to resume" in capsys.readouterr().err
 
 
+class TestFork:
+    """--fork-from: a new run that starts from another run's checkpoint under a changed config."""
+
+    ARGS = ["--task", "push_door", "--reward", "sparse"]
+
+    def _source(self, tmp_path):
+        assert _run(tmp_path / "a", *self.ARGS, "--max-iterations", "3") == 0
+        return tmp_path / "a" / "push_door" / "sparse_seed0"
+
+    def test_fork_continues_the_source_under_the_new_config(self, tmp_path, capsys):
+        source = self._source(tmp_path)
+        assert _run(tmp_path / "b", *self.ARGS, "--max-iterations", "5", "--fork-from", str(source / "model_1.pt"),
+                    "--set", "train.algorithm.entropy_coef=0.0") == 0
+        fork = tmp_path / "b" / "push_door" / "sparse_seed0"
+        rows, source_rows = _rows(fork), _rows(source)
+        assert [r["iteration"] for r in rows] == ["0", "1", "2", "3", "4"]
+        assert rows[:2] == source_rows[:2]  # the source's history up to the checkpoint, then the fork's own
+        assert yaml.safe_load((fork / "config.yaml").read_text())["train"]["algorithm"]["entropy_coef"] == 0.0
+        record = yaml.safe_load((fork / "fork.yaml").read_text())
+        assert record["iteration"] == 1 and record["forked_from"] == str((source / "model_1.pt").resolve())
+        assert record["config_differences"] == ["train.algorithm.entropy_coef: 0.005 (source) vs 0.0 (command line)"]
+        # It starts from the source's weights: the copied checkpoint equals the source's.
+        copied = torch.load(fork / "model_1.pt", weights_only=False)["actor_state_dict"]
+        original = torch.load(source / "model_1.pt", weights_only=False)["actor_state_dict"]
+        assert all(torch.equal(copied[k], original[k]) for k in original)
+        assert (fork / "model_4.pt").exists()
+        assert _rows(source) == source_rows  # the source run is not touched
+        assert _run(tmp_path / "b", *self.ARGS, "--max-iterations", "6", "--resume",
+                    "--set", "train.algorithm.entropy_coef=0.0") == 0  # a fork resumes like any run
+        assert len(_rows(fork)) == 6
+
+    @pytest.mark.parametrize("case, message", [
+        ("other_task", "is of a push_door run; this command trains package"),
+        ("missing", "no model_9.pt in"),
+        ("bad_name", "not named like a checkpoint"),
+        ("too_few_iterations", "must be more than that"),
+        ("with_resume", "pass one of them"),
+        ("other_networks", "does not fit this config's networks"),
+        ("existing_run", "already holds a run"),
+    ])
+    def test_bad_fork_names_the_problem_and_writes_nothing(self, tmp_path, capsys, case, message):
+        source = self._source(tmp_path)
+        args, checkpoint = list(self.ARGS) + ["--max-iterations", "5"], source / "model_1.pt"
+        if case == "other_task":
+            args = ["--task", "package", "--reward", "sparse", "--max-iterations", "5"]
+        elif case == "missing":
+            checkpoint = source / "model_9.pt"
+        elif case == "bad_name":
+            checkpoint = source / "config.yaml"
+        elif case == "too_few_iterations":
+            args[-1] = "2"
+        elif case == "with_resume":
+            args.append("--resume")
+        elif case == "other_networks":
+            args += ["--set", "train.actor.hidden_dims=[16]"]
+        elif case == "existing_run":
+            assert _run(tmp_path / "b", *self.ARGS, "--max-iterations", "1") == 0
+        before = sorted(p.name for p in (tmp_path / "b").rglob("*")) if (tmp_path / "b").exists() else []
+        assert _run(tmp_path / "b", *args, "--fork-from", str(checkpoint)) == 2
+        assert message in capsys.readouterr().err
+        after = sorted(p.name for p in (tmp_path / "b").rglob("*")) if (tmp_path / "b").exists() else []
+        assert after == before
+
+
 class TestCsvWriter:
     def test_new_column_mid_run_rewrites_header(self, tmp_path):
         from curiosity_rl.csv_logging import CsvLogWriter, read_metrics
