@@ -4,7 +4,9 @@ the paper's Fig. 9: `python -m curiosity_rl.evaluate --run <run dir> [--episodes
 Every env runs exactly one episode (A.3.3: "1000 differently randomized environments for one episode").
 An episode succeeds when the task's success condition holds at its end (time-out or termination), the
 same rule as the training log's `Metrics/success_rate`; its time to success is the first moment the
-condition held. Rates come with a 95% Wilson score interval.
+condition held. Rates come with a 95% Wilson score interval. Each episode also records its time to stand (the
+first step in the biped stance of Metrics/standing_fraction; NaN if never): `stood_rate` and the median time to
+stand say how often and how fast a four-wheel spawn gets up.
 
 Sweeps (`--ood`), each a list of levels (`--levels` overrides the defaults); each task's env class names
 the sweeps it accepts (`ood_sweeps`, envs/ood.py):
@@ -34,7 +36,7 @@ Z_95 = 1.959964
 SWEEP_NAMES = sorted({name for task in REGISTRY for name in ood_sweeps(task)})
 
 RESULT_COLUMNS = ("condition", "level", "episodes", "successes", "success_rate", "ci95_low", "ci95_high",
-                  "mean_time_to_success_s")
+                  "mean_time_to_success_s", "stood_rate", "median_time_to_stand_s")
 
 
 def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, float]:
@@ -59,6 +61,7 @@ def run_episodes(env, policy, episodes: int) -> dict[str, np.ndarray]:
         finished = np.zeros(n, dtype=bool)
         success = np.zeros(n, dtype=bool)
         first_success = np.full(n, np.nan)
+        first_standing = np.full(n, np.nan)
         length = np.zeros(n)
         for step in range(env.max_episode_length):
             obs, _, dones, _ = env.step(policy(obs))  # Policy runs under inference_mode
@@ -66,6 +69,7 @@ def run_episodes(env, policy, episodes: int) -> dict[str, np.ndarray]:
             live = ~finished
             newly_successful = live & env.step_success & np.isnan(first_success)
             first_success[newly_successful] = (step + 1) * env.step_dt
+            first_standing[live & env.step_standing & np.isnan(first_standing)] = (step + 1) * env.step_dt
             ending = live & dones
             success[ending] = env.step_success[ending]
             length[ending] = (step + 1) * env.step_dt
@@ -77,7 +81,7 @@ def run_episodes(env, policy, episodes: int) -> dict[str, np.ndarray]:
                                f"{env.max_episode_length} steps")
         take = min(n, remaining)
         batch = {"success": success, "time_to_success_s": np.where(success, first_success, np.nan),
-                 "episode_length_s": length, **params}
+                 "episode_length_s": length, "time_to_stand_s": first_standing, **params}
         for key, value in batch.items():
             records.setdefault(key, []).append(np.asarray(value)[:take])
         remaining -= take
@@ -89,9 +93,14 @@ def summarise(condition: str, level: float | str, episodes: dict[str, np.ndarray
     k = int(episodes["success"].sum())
     low, high = wilson_interval(k, n)
     times = episodes["time_to_success_s"][episodes["success"]]
+    stand = episodes["time_to_stand_s"]
+    stood = np.isfinite(stand)
     return {"condition": condition, "level": level, "episodes": n, "successes": k, "success_rate": k / n,
             "ci95_low": low, "ci95_high": high,
-            "mean_time_to_success_s": float(np.mean(times)) if times.size else float("nan")}
+            "mean_time_to_success_s": float(np.mean(times)) if times.size else float("nan"),
+            # the biped stance reached at any step (from a four-wheel spawn: the stand-up; from a standing one: ~0 s)
+            "stood_rate": float(np.mean(stood)), "median_time_to_stand_s": float(np.median(stand[stood])) if stood.any()
+            else float("nan")}
 
 
 def write_csv(path: Path, rows: list[dict], columns: list[str] | tuple[str, ...]) -> None:

@@ -102,7 +102,11 @@ class TestEvaluate:
         rate = float(row["success_rate"])
         assert 0.0 <= float(row["ci95_low"]) <= rate <= float(row["ci95_high"]) <= 1.0
         with open(out / "eval_episodes.csv", newline="") as f:
-            assert len(list(csv.DictReader(f))) == 6
+            episodes = list(csv.DictReader(f))
+        assert len(episodes) == 6
+        # The door run spawns standing: every episode stands on its first step.
+        assert [float(e["time_to_stand_s"]) for e in episodes] == [pytest.approx(0.02)] * 6
+        assert float(row["stood_rate"]) == 1.0 and float(row["median_time_to_stand_s"]) == pytest.approx(0.02)
 
     def test_handle_height_sweep_writes_csv_and_plot(self, tmp_path, door_run):
         out = tmp_path / "ood"

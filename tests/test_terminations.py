@@ -6,6 +6,7 @@ import torch
 
 from curiosity_rl.config import ConfigError
 from curiosity_rl.envs import constants as C
+from curiosity_rl.envs import make
 
 from tests.conftest import quadruped_env
 
@@ -160,6 +161,26 @@ class TestCollisionScope:
         _step(env)
         sums = env.rewards.episode_sums["part_contact"]
         assert sums[0] < 0.0 and sums[1] == 0.0
+
+    def test_stood_up_rate_counts_episodes_that_stood_at_any_step(self):
+        # Standing spawns stand from their first step; four-wheel spawns with zero actions never get up.
+        for spawn, expected in (("standing", 1.0), ("four wheels", 0.0)):
+            env = (make("push_door", 2, seed=0, episode_length_s=0.1, spawn={"biped_fraction": 1.0}) if spawn == "standing"
+                   else quadruped_env("push_door", 2, seed=0, episode_length_s=0.1))
+            for _ in range(5):
+                _, _, dones, extras = _step(env)
+            assert dones.all()
+            assert extras["log"]["Metrics/stood_up_rate"] == expected
+            assert not env.has_stood.any()  # cleared by the reset that followed
+
+    def test_stood_up_rate_is_not_the_standing_fraction(self):
+        # An episode that stood once and then fell counts as stood up; the per-step fraction sees the fall.
+        env = quadruped_env("push_door", 2, seed=0, episode_length_s=0.1)
+        env.has_stood[0] = True  # as if env 0 had stood earlier in its episode
+        for _ in range(5):
+            _, _, dones, extras = _step(env)
+        assert extras["log"]["Metrics/stood_up_rate"] == 0.5
+        assert extras["log"]["Metrics/standing_fraction"] == 0.0
 
     def test_unknown_part_is_refused(self):
         with pytest.raises(ValueError, match="collision_parts.*accepted"):

@@ -137,6 +137,10 @@ class LocoManipEnv(VecEnv):
         # are reset: what diagnostics read of an episode's last step.
         self.step_observers: list = []
         self.step_success = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
+        # Per env: standing on this step (the biped stance of _standing), and at any step of the episode so far:
+        # Metrics/stood_up_rate and evaluate.py's time to stand read them.
+        self.step_standing = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
+        self.has_stood = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
         self.spawn_xy = np.zeros((self.num_envs, 2))  # the drawn initial pose, for evaluate.py's records
         self.spawn_yaw = np.zeros(self.num_envs)
 
@@ -414,6 +418,8 @@ class LocoManipEnv(VecEnv):
         state = self._step_state()
         # Per-env task success of this step, before any reset: evaluate.py reads it at episode ends.
         self.step_success = self._task_success(state)
+        self.step_standing = self._standing(state)
+        self.has_stood |= self.step_standing
         terminations = self._terminations(state)  # before the rewards: the termination term reads them
         state["terminated"] = functools.reduce(operator.or_, terminations.values())
         rewards = self.rewards.compute(state)
@@ -530,7 +536,7 @@ class LocoManipEnv(VecEnv):
     def _step_log(self, state: dict, unstable: np.ndarray) -> dict:
         self.instability_count += int(unstable.sum())
         log = {
-            "Metrics/standing_fraction": mean(self._standing(state)),
+            "Metrics/standing_fraction": mean(self.step_standing),
             "Metrics/sim_instabilities": float(unstable.sum()),
         }
         log.update(self._task_step_log(state))
@@ -541,6 +547,9 @@ class LocoManipEnv(VecEnv):
         episode_s = self.env_cfg["episode_length_s"]
         log = self.rewards.pop_episode_sums(ids, episode_s)
         log["Metrics/success_rate"] = mean(self.step_success[ids])
+        # Episodes that stood at any step: unlike standing_fraction, neither weighted by episode length (long
+        # upright episodes) nor bounded by the time a stand-up from four wheels takes.
+        log["Metrics/stood_up_rate"] = mean(self.has_stood[ids])
         for name, flags in terminations.items():
             log[f"Episode_Termination/{name}"] = mean(flags[ids])
         log["Episode_Termination/time_out"] = mean(time_outs[ids])
@@ -598,6 +607,7 @@ class LocoManipEnv(VecEnv):
         n = host_ids.shape[0]
         rand = self.env_cfg["randomization"]
         self.sim.reset(ids)
+        self.has_stood[ids] = False
         # Model fields: global friction, added base mass; the task adds its own.
         self.geom_friction[ids, :, 0] = put(uniform_mean_range(self.rng, rand["friction"], n)[:, None])
         self.body_mass[ids, self.base_id] = put(self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n))
