@@ -155,3 +155,15 @@ def test_training_follows_the_curriculum_and_the_benchmark_reads_the_run(tmp_pat
     report = json.loads(capsys.readouterr().out)
     assert set(report["starts"]) == {"paper spawn", "demo 0", "demo 1"}
     assert report["starts"]["demo 1"]["stood"] == 1.0  # the stood-up states stand on their first step
+
+
+def test_settle_probe_holds_the_crouch_then_hands_over():
+    probe = load_benchmark("standup_settle_probe")
+    env = make("push_door", 4, seed=0, spawn={"biped_fraction": 0.0})
+    act = probe.settling_policy(env, lambda obs: torch.ones(env.num_envs, env.num_actions), settle_s=0.1)  # 5 steps
+    env.episode_length_buf[:] = torch.tensor([0, 4, 5, 9])
+    actions = act(None).numpy()
+    targets = env.default_joint_pos + env.leg_action_scale * actions[0]
+    np.testing.assert_allclose(targets[:12], env.quadruped_joint_pos[:12], atol=1e-6)  # the crouch's targets
+    assert (actions[0, 12:] == 0).all() and (actions[0] == actions[1]).all()  # wheels still; env 1 still settling
+    assert (actions[2:] == 1).all()  # from the 0.1 s on, the policy's own actions
