@@ -21,6 +21,7 @@ import sys
 import numpy as np
 import torch
 
+from curiosity_rl.envs import constants as C
 from curiosity_rl.evaluate import run_episodes, summarise
 from curiosity_rl.rollout import open_rollout
 
@@ -30,7 +31,7 @@ def settling_policy(env, policy, settle_s: float):
     steps = int(round(settle_s / env.step_dt))
     crouch = np.clip((env.quadruped_joint_pos - env.default_joint_pos) / env.leg_action_scale,
                      -env.action_clip, env.action_clip)
-    crouch[len(crouch) - 4:] = 0.0  # wheels: zero velocity
+    crouch[C.NUM_LEG_JOINTS:] = 0.0  # wheels: zero velocity
     crouch = torch.as_tensor(crouch, dtype=torch.float32)
 
     def act(obs):

@@ -76,14 +76,15 @@ def _without_execution_keys(cfg: dict) -> dict:
     return cfg
 
 
-def _config_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
+def _config_differences(a: dict, b: dict, labels: tuple[str, str] = ("run", "command line"),
+                        prefix: str = "") -> list[str]:
     diffs = []
     for key in sorted(set(a) | set(b)):
         dotted = f"{prefix}{key}"
         if isinstance(a.get(key), dict) and isinstance(b.get(key), dict):
-            diffs += _config_differences(a[key], b[key], dotted + ".")
+            diffs += _config_differences(a[key], b[key], labels, dotted + ".")
         elif a.get(key) != b.get(key):
-            diffs.append(f"{dotted}: {a.get(key)!r} (run) vs {b.get(key)!r} (command line)")
+            diffs.append(f"{dotted}: {a.get(key)!r} ({labels[0]}) vs {b.get(key)!r} ({labels[1]})")
     return diffs
 
 
@@ -166,22 +167,21 @@ def check_fork(checkpoint: str | Path, cfg: dict) -> tuple[int, dict]:
     if int(cfg["run"]["max_iterations"]) <= iteration + 1:
         raise ConfigError(f"--fork-from: the fork goes on from iteration {iteration + 1}; --max-iterations "
                           f"(now {cfg['run']['max_iterations']}) must be more than that")
-    differences = _config_differences(_without_execution_keys(source), _without_execution_keys(cfg))
-    return iteration, [d.replace(" (run) vs ", " (source) vs ") for d in differences]
+    return iteration, _config_differences(_without_execution_keys(source), _without_execution_keys(cfg),
+                                          labels=("source", "command line"))
 
 
 def write_fork(run_dir: Path, checkpoint: str | Path, iteration: int, differences: list[str]) -> Path:
     """Start a forked run directory: the source run's metrics up to the checkpoint's iteration, the
     checkpoint itself (so that --resume works as in any run) and fork.yaml; returns the copied checkpoint."""
+    from curiosity_rl.csv_logging import CsvLogWriter  # imports rsl_rl: here, not at the module's import
+
     checkpoint = Path(checkpoint)
     run_dir.mkdir(parents=True, exist_ok=True)
     source_metrics = checkpoint.parent / METRICS_FILE
     if source_metrics.is_file():
-        with source_metrics.open(newline="") as f:
-            lines = f.read().splitlines(keepends=True)
-        header, rows = lines[:1], lines[1:]
-        kept = [row for row in rows if int(float(row.split(",", 1)[0])) <= iteration]
-        (run_dir / METRICS_FILE).write_text("".join(header + kept))
+        shutil.copyfile(source_metrics, run_dir / METRICS_FILE)
+        CsvLogWriter(str(run_dir)).truncate_after(iteration)  # the rows a resume from the checkpoint keeps
     copied = checkpoint_path(run_dir, iteration)
     shutil.copyfile(checkpoint, copied)
     record = {"forked_from": str(checkpoint.resolve()), "iteration": iteration,

@@ -92,12 +92,12 @@ def train(args: argparse.Namespace) -> Path:
     env = make(args.task, cfg=cfg, device=env_device)
     train_cfg = R.runner_cfg(cfg)
     runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=device)  # its logger is replaced below
-    if fork is not None:  # loaded before anything is written: networks of other shapes are refused here
+    if checkpoint is not None:  # loaded before anything is written: networks of other shapes are refused here
         try:
             runner.load(str(checkpoint), map_location=device)
         except RuntimeError as err:
-            raise ConfigError(f"--fork-from: {checkpoint} does not fit this config's networks "
-                              f"(train.actor, train.critic, rnd): {' '.join(str(err).split())[:300]}") from err
+            raise ConfigError(f"{checkpoint} does not fit this config's networks (train.actor, train.critic, "
+                              f"rnd): {' '.join(str(err).split())[:300]}") from err
     if rank.writes:
         R.write_config(run_dir, cfg)
         if fork is not None:
@@ -107,7 +107,6 @@ def train(args: argparse.Namespace) -> Path:
     writer_probe = CsvLogWriter(str(run_dir)) if rank.writes else None
     start = 0
     if checkpoint is not None:
-        runner.load(str(checkpoint), map_location=device)
         start = runner.current_learning_iteration + 1
         dropped = writer_probe.truncate_after(runner.current_learning_iteration) if writer_probe else 0
         print(f"resuming {run_dir} from {checkpoint.name} at iteration {start}"
