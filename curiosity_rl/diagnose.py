@@ -5,7 +5,8 @@ training), or a random one with `--task ... --random-policy`, and records per ep
   - how it ended: time-out, or each termination that fired on its last step (collision, base_low, ...);
   - for collisions, which robot body touched what: the contacts of that last step, each as
     <robot body> x <partner>, the partner being floor, wall, door, handle, table, bin, package, or the
-    robot's own body it touched (legs crossing);
+    robot's own body it touched (legs crossing), or `within_step` when the body's contact sensor fired
+    on that step but the contact was over by the step's end (its partner is then not known);
   - door tasks: the largest and the final hinge angle, the largest handle angle, whether the door was
     unlocked, and the fraction of steps on which a hook (pull door) or a front wheel touched the door or
     the handle (on `--contact-envs` envs, sampled every step);
@@ -32,6 +33,7 @@ from curiosity_rl.envs import constants as C
 from curiosity_rl.evaluate import write_csv
 
 WHEEL_BODIES = set(C.WHEEL_BODIES)
+WITHIN_STEP = "within_step"  # partner of a sensed contact that the episode's last state no longer holds
 
 
 def partner_name(model: mujoco.MjModel, geom: int) -> str:
@@ -75,6 +77,14 @@ class ContactReader:
         return out
 
 
+def collision_pairs(seen: set[tuple[str, str]], sensed: list[str]) -> list[tuple[str, str]]:
+    """The contacts recomputed on the last state, plus (body, WITHIN_STEP) for each body whose contact sensor
+    fired on the last step without a contact left at its end: the sensors are read before the step's last
+    substep is integrated, so a touch can be over by then (29% of the recipe's collision ends, issue 14)."""
+    touching = {a for a, _ in seen}
+    return sorted(seen | {(body, WITHIN_STEP) for body in sensed if body not in touching})
+
+
 class EpisodeRecorder:
     """A step observer of the env (env.step_observers) that fills one record per finished episode."""
 
@@ -115,8 +125,9 @@ class EpisodeRecorder:
             record = {"env": int(sim), "end": reason, "success": bool(env.step_success[sim]),
                       "length_s": float(self.steps[sim] * env.step_dt)}
             if "collision" in reasons:
-                pairs = sorted({(a, b) for a, b in self.reader.pairs(int(sim)) if a not in WHEEL_BODIES
-                                and "hook" not in a})
+                seen = {(a, b) for a, b in self.reader.pairs(int(sim)) if a not in WHEEL_BODIES and "hook" not in a}
+                sensed = [body for body, on in zip(C.COLLISION_BODIES, state["robot_contacts"][sim]) if on]
+                pairs = collision_pairs(seen, sensed)
                 record["collision_contacts"] = " ".join(f"{a}x{b}" for a, b in pairs)
                 self.collisions.update(pairs)
             else:

@@ -31,6 +31,17 @@ class TestContactReader:
         assert any(a.startswith("LF") and b.startswith("RF") or a.startswith("RF") and b.startswith("LF") for a, b in pairs)
 
 
+class TestCollisionPairs:
+    def test_a_sensed_body_without_a_contact_left_is_named_within_the_step(self):
+        pairs = D.collision_pairs({("LH_SHANK", "floor")}, ["LH_SHANK", "RF_THIGH"])
+        assert pairs == [("LH_SHANK", "floor"), ("RF_THIGH", D.WITHIN_STEP)]
+
+    def test_recomputed_contacts_are_kept_as_they_are(self):
+        seen = {("RF_SHANK", "RH_THIGH"), ("RH_THIGH", "RF_SHANK")}
+        assert D.collision_pairs(seen, ["RF_SHANK", "RH_THIGH"]) == sorted(seen)
+        assert D.collision_pairs(set(), []) == []
+
+
 class TestDiagnose:
     def test_every_episode_recorded_once_with_its_end(self):
         env = make("pull_door", 16, seed=3)
@@ -40,8 +51,8 @@ class TestDiagnose:
         assert ends <= {"time_out", "collision", "base_low", "base_low+collision", "instability"}
         for r in recorder.records:
             assert 0.0 <= r["max_hinge_rad"] <= 2.4 + 1e-6 and r["length_s"] > 0
-            if "collision" in r["end"] and r["collision_contacts"]:
-                assert "x" in r["collision_contacts"]
+            if "collision" in r["end"]:  # the sensor that ended it names at least its body
+                assert r["collision_contacts"] and all("x" in pair for pair in r["collision_contacts"].split())
         assert not env.step_observers  # removed afterwards
 
     def test_cli_writes_tables(self, tmp_path, capsys):
