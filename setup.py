@@ -10,7 +10,9 @@ setup(
     install_requires=[
         "torch>=2.6",
         "rsl-rl-lib>=5.5,<6",
-        "mujoco>=4.0,<5",
+        # 4.1.0 segfaults in mujoco.batch.Batch.step on a NaN state where 4.0 raises SimulationError (tests/
+        # test_faults.py); an env that diverges would kill the run instead of being reset
+        "mujoco>=4.0,<4.1",
         "gymnasium>=1.0,<2",
         "tensordict",
         "numpy>=2.0",   # the array API in its main namespace (envs/xp.py)
@@ -22,5 +24,5 @@ setup(
         "matplotlib>=3.8",
     ],
     extras_require={"dev": ["pytest"], "ray": ["ray>=2.40,<3"],
-                    "gpu": ["mujoco-warp>=4.0,<5", "warp-lang>=1.20,<2"]},
+                    "gpu": ["mujoco-warp>=4.0,<4.1", "warp-lang>=1.20,<2"]},
 )
