@@ -184,10 +184,20 @@ def write_fork(run_dir: Path, checkpoint: str | Path, iteration: int, difference
         CsvLogWriter(str(run_dir)).truncate_after(iteration)  # the rows a resume from the checkpoint keeps
     copied = checkpoint_path(run_dir, iteration)
     shutil.copyfile(checkpoint, copied)
-    record = {"forked_from": str(checkpoint.resolve()), "iteration": iteration,
+    record = {"forked_from": _portable_path(checkpoint), "iteration": iteration,
               "config_differences": differences}
     (run_dir / FORK_FILE).write_text(yaml.safe_dump(record, sort_keys=False))
     return copied
+
+
+def _portable_path(path: Path) -> str:
+    """`path` relative to the working directory (the repository root, in the documented commands) when it
+    lies under it, so that a fork record copied to another machine still names its source; else absolute."""
+    resolved = path.resolve()
+    try:
+        return str(resolved.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(resolved)
 
 
 def write_config(run_dir: Path, cfg: dict) -> None:

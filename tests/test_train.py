@@ -104,7 +104,8 @@ class TestFork:
         assert _run(tmp_path / "a", *self.ARGS, "--max-iterations", "3") == 0
         return tmp_path / "a" / "push_door" / "sparse_seed0"
 
-    def test_fork_continues_the_source_under_the_new_config(self, tmp_path, capsys):
+    def test_fork_continues_the_source_under_the_new_config(self, tmp_path, capsys, monkeypatch):
+        monkeypatch.chdir(tmp_path)  # fork.yaml names a source under the working directory relative to it
         source = self._source(tmp_path)
         assert _run(tmp_path / "b", *self.ARGS, "--max-iterations", "5", "--fork-from", str(source / "model_1.pt"),
                     "--set", "train.algorithm.entropy_coef=0.0") == 0
@@ -114,7 +115,7 @@ class TestFork:
         assert rows[:2] == source_rows[:2]  # the source's history up to the checkpoint, then the fork's own
         assert yaml.safe_load((fork / "config.yaml").read_text())["train"]["algorithm"]["entropy_coef"] == 0.0
         record = yaml.safe_load((fork / "fork.yaml").read_text())
-        assert record["iteration"] == 1 and record["forked_from"] == str((source / "model_1.pt").resolve())
+        assert record["iteration"] == 1 and record["forked_from"] == "a/push_door/sparse_seed0/model_1.pt"
         assert record["config_differences"] == ["train.algorithm.entropy_coef: 0.005 (source) vs 0.0 (command line)"]
         # It starts from the source's weights: the copied checkpoint equals the source's.
         copied = torch.load(fork / "model_1.pt", weights_only=False)["actor_state_dict"]
