@@ -10,9 +10,10 @@ setup(
     install_requires=[
         "torch>=2.6",
         "rsl-rl-lib>=5.5,<6",
-        # 4.1.0 segfaults in mujoco.batch.Batch.step on a NaN state where 4.0 raises SimulationError (tests/
-        # test_faults.py); an env that diverges would kill the run instead of being reset
-        "mujoco>=4.0,<4.1",
+        # Exactly 4.0.1, the version docs/results were measured under: 4.0.0's box contacts differ (the shipped
+        # package policy scores 90.5% there against 93.4% on the same 1000 episodes), and 4.1.0 segfaults in
+        # mujoco.batch.Batch.step on a NaN state where 4.0 raises SimulationError (tests/test_faults.py)
+        "mujoco==4.0.1",
         "gymnasium>=1.0,<2",
         "tensordict",
         "numpy>=2.0",   # the array API in its main namespace (envs/xp.py)
