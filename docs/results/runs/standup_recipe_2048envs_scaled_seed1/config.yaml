@@ -235,7 +235,7 @@ train:
     schedule: adaptive
     desired_kl: 0.01
 run:
-  max_iterations: 1001
+  max_iterations: 2001
   device: cpu
   torch_threads: 2
   init_at_random_ep_len: true
