@@ -61,8 +61,10 @@ env:
     standup_curriculum: [0, 1000]  # iterations [start, end]: the demo window moves from the stood-up state
                                  # back to the four-wheel spawn; from `end` on, the spawn above
     standup_frontier: 0.0        # fraction of the curriculum's resets at the earliest state of its window
-    joint_deviation_curriculum: [0, 0]  # training only: Table 3's spawn joint deviation scaled from 0 to 1
-                                 # over these iterations ([0, 0]: off, the full deviation always)
+    joint_deviation_curriculum: []  # training only: Table 3's spawn joint deviation scaled from 0 to 1
+                                 # over [start, end] iterations, or over each of several windows in order
+                                 # ([[200, 350], [1000, 1300]]: drops to 0 at 1000 and ramps again);
+                                 # [] (or [0, 0]): off, the full deviation always
     quadruped_joint_pos:         # the quadruped spawn pose (Table 3's joint deviation is added to it)
       LF_HAA: 0.0
       LF_HFE: 0.4

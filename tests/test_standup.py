@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from curiosity_rl.envs import make
-from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress
+from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress, ramps_progress
 from tests.conftest import load_benchmark
 
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results" / "standup"
@@ -49,6 +49,12 @@ class TestDemos:
 
     def test_curriculum_progress(self):
         assert [curriculum_progress(i, 100, 300) for i in (0, 100, 200, 300, 900)] == [0.0, 0.0, 0.5, 1.0, 1.0]
+
+    def test_ramps_progress_restarts_at_each_window(self):
+        windows = ((200, 400), (1000, 1300))
+        its = (0, 200, 300, 400, 999, 1000, 1150, 1300, 5000)
+        assert [ramps_progress(i, windows) for i in its] == [0.0, 0.0, 0.5, 1.0, 1.0, 0.0, 0.5, 1.0, 1.0]
+        assert [ramps_progress(i, ((100, 300),)) for i in (0, 200, 900)] == [0.0, 0.5, 1.0]
 
     def test_save_load_round_trip_and_checks(self, tmp_path):
         path = tmp_path / "d.npz"
@@ -114,11 +120,30 @@ class TestCurriculumSpawns:
         env.reset()
         assert spread(env) > 0.4
 
+    def test_a_second_deviation_ramp_starts_from_zero_again(self):
+        overrides = PAPER_SPAWN + ["env.spawn.joint_deviation_curriculum=[[100,200],[500,700]]"]
+        env = make("push_door", 64, seed=4, overrides=overrides)
+        env.activate_spawn_curriculum()
+        scales = {}
+        for iteration in (150, 300, 500, 600, 700):
+            env.set_learning_iteration(iteration)
+            _, _, _, extras = env.step(torch.zeros(env.num_envs, env.num_actions))
+            scales[iteration] = extras["log"]["Metrics/spawn_joint_deviation_scale"]
+        assert scales == pytest.approx({150: 0.5, 300: 1.0, 500: 0.0, 600: 0.5, 700: 1.0})
+        env.set_learning_iteration(500)
+        env.reset()
+        assert np.abs(env.qpos[:, env.act_qadr][:, :12] - env.quadruped_joint_pos[:12]).max() < 1e-9
+
     def test_bad_curriculum_is_refused(self):
         with pytest.raises(ValueError, match="standup_curriculum"):
             self.env(curriculum="[300,100]")
         with pytest.raises(ValueError, match="joint_deviation_curriculum"):
             make("push_door", 2, overrides=PAPER_SPAWN + ["env.spawn.joint_deviation_curriculum=[5,5]"])
+        for bad in ("[[100,300],[200,400]]", "[[100,300],[400,400]]", "[1,2,3]", "[[1,2,3]]", "[[1,2],3]"):
+            with pytest.raises(ValueError, match=r"joint_deviation_curriculum.*accepted: \[start, end\]"):
+                make("push_door", 2, overrides=PAPER_SPAWN + [f"env.spawn.joint_deviation_curriculum={bad}"])
+        with pytest.raises(ValueError, match="joint_deviation_curriculum' expects a list"):
+            make("push_door", 2, overrides=PAPER_SPAWN + ["env.spawn.joint_deviation_curriculum=700"])
         with pytest.raises(ValueError, match="standup_frontier"):
             make("push_door", 2, overrides=PAPER_SPAWN + ["env.spawn.standup_frontier=1.5"])
 

@@ -38,7 +38,7 @@ from curiosity_rl.envs.rewards import (REWARD_GROUPS, RewardManager, RewardSched
                                        reward_table)
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import make_simulation
-from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress
+from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress, ramps_progress
 from curiosity_rl.envs.xp import ArrayContext, copy, flatnonzero, mean, to_numpy
 
 
@@ -272,7 +272,7 @@ class LocoManipEnv(VecEnv):
         self.spawn_curriculum_active = False
         self.standup_demos = None
         self.standup_curriculum = self._iteration_window(spawn, "standup_curriculum", allow_off=False)
-        self.joint_deviation_curriculum = self._iteration_window(spawn, "joint_deviation_curriculum", allow_off=True)
+        self.joint_deviation_curriculum = self._iteration_ramps(spawn, "joint_deviation_curriculum")
         self.standup_frontier = float(spawn["standup_frontier"])
         if not 0.0 <= self.standup_frontier <= 1.0:
             raise ValueError(f"spawn.standup_frontier must lie in [0, 1], got {self.standup_frontier}")
@@ -284,14 +284,41 @@ class LocoManipEnv(VecEnv):
     @staticmethod
     def _iteration_window(spawn: dict, key: str, allow_off: bool) -> tuple[int, int] | None:
         """spawn.<key> as (start, end) learning iterations, 0 <= start < end; [0, 0] is None when allowed."""
-        start, end = (int(v) for v in spawn[key])
+        value = spawn[key]
+        off = ", or [0, 0] (off)" if allow_off else ""
+        if (not isinstance(value, (list, tuple)) or len(value) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+            raise ValueError(f"spawn.{key} must be [start, end] iterations{off}, got {value!r}")
+        start, end = (int(v) for v in value)
         if allow_off and start == end == 0:
             return None
         if not 0 <= start < end:
-            off = ", or [0, 0] (off)" if allow_off else ""
             raise ValueError(f"spawn.{key} must be [start, end] iterations with 0 <= start < end{off}, "
                              f"got {spawn[key]}")
         return start, end
+
+    @classmethod
+    def _iteration_ramps(cls, spawn: dict, key: str) -> tuple[tuple[int, int], ...] | None:
+        """spawn.<key> as ramps: one [start, end] window, or a list of them in order without overlap
+        ([[200, 350], [1000, 1300]]: the factor ramps up, holds at 1, drops to 0 and ramps up again); [] and
+        [0, 0] are None (off)."""
+        value = spawn[key]
+        accepted = ("accepted: [start, end], windows in order such as [[200, 350], [1000, 1300]], "
+                    "or [] / [0, 0] (off)")
+        if isinstance(value, (list, tuple)) and not value:
+            return None
+        try:
+            if isinstance(value, (list, tuple)) and value and all(isinstance(v, (list, tuple)) for v in value):
+                windows = tuple(cls._iteration_window({key: w}, key, allow_off=False) for w in value)
+                for (_, end), (start, _) in zip(windows, windows[1:]):
+                    if start < end:
+                        raise ValueError(f"spawn.{key}: each window must start at or after the previous one's "
+                                         f"end, got {value}")
+                return windows
+            window = cls._iteration_window(spawn, key, allow_off=True)
+        except ValueError as err:
+            raise ValueError(f"{err}; {accepted}") from None
+        return None if window is None else (window,)
 
     def _learning_iteration(self) -> int:
         """The learning iteration the env is in, counted in policy steps (set on resume)."""
@@ -309,7 +336,7 @@ class LocoManipEnv(VecEnv):
         """Factor on Table 3's spawn joint deviation: 1 unless training follows a joint-deviation curriculum."""
         if not self.spawn_curriculum_active or self.joint_deviation_curriculum is None:
             return 1.0
-        return curriculum_progress(self._learning_iteration(), *self.joint_deviation_curriculum)
+        return ramps_progress(self._learning_iteration(), self.joint_deviation_curriculum)
 
     def spawn_curriculum_progress(self) -> float | None:
         """How far back into the demos resets reach now (0..1), 1 from the curriculum's end on; None when the

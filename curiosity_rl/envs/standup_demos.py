@@ -95,6 +95,13 @@ def curriculum_progress(iteration: int, start: int, end: int) -> float:
     return (iteration - start) / (end - start)
 
 
+def ramps_progress(iteration: int, windows: tuple[tuple[int, int], ...]) -> float:
+    """A schedule of ramps, each from 0 to 1 over its (start, end) window: the progress of the last window
+    that has started (the first before any has), so the factor drops to 0 at each later window's start."""
+    started = [w for w in windows if w[0] <= iteration]
+    return curriculum_progress(iteration, *(started[-1] if started else windows[0]))
+
+
 def resolve_path(path: str | Path) -> Path:
     path = Path(path)
     if not path.is_absolute() and not path.exists() and (REPO_ROOT / path).exists():
