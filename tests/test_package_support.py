@@ -57,3 +57,13 @@ def test_termination_recorder_reads_the_package_where_the_termination_fires():
     height, vz, vxy = rec.rows[0]
     assert height > 0.1 and vz < 0.0 and rec.touching == {"nothing": 1}
     assert "1 ended by the package termination" in probe.termination_report(rec, 2)
+
+
+def test_curiosity_state_distances_are_the_scene_geometry_and_stay_under_the_clip():
+    clip = load_benchmark("package_curiosity_clip")
+    stats = clip.clip_stats(None, None, num_envs=8, steps=10, seed=0, threads=1)  # random policy
+    assert stats["clip"] == 2.0
+    mean, top, at_clip = stats["d_PB"]
+    # The package rests at (1.1, 0, 0.82) and the bin floor's top centre is at (1.2, -0.8, 0.02) (docs/env.md).
+    assert abs(mean - np.sqrt(0.1 ** 2 + 0.8 ** 2 + 0.8 ** 2)) < 0.05 and at_clip == 0.0
+    assert stats["d_CP"][1] <= 2.0 and 0.0 <= stats["d_CP"][2] <= 1.0
