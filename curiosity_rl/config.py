@@ -120,6 +120,11 @@ def _kind(value: Any) -> str:
     return type(value).__name__
 
 
+# Keys that take one [start, end] window of iterations or a list of such windows, so an overlay may replace a
+# list of numbers by a list of lists (their values are checked where they are used).
+WINDOW_LIST_KEYS = {"env.spawn.joint_deviation_curriculum"}
+
+
 def checked_value(old: Any, new: Any, source: str, key: str) -> Any:
     """`new` in place of `old`, if it has old's type: a float key takes an integer (and a YAML 1.1 string such
     as '1e-3', which PyYAML does not read as a number); a key whose default is null takes anything.
@@ -139,6 +144,8 @@ def checked_value(old: Any, new: Any, source: str, key: str) -> Any:
             except ValueError:
                 pass
     elif isinstance(old, list) and isinstance(new, list):
+        if key in WINDOW_LIST_KEYS:  # one [start, end] or a list of them: the env checks which and names both
+            return copy.deepcopy(new)
         if old and all(_kind(v) == _kind(old[0]) or _number(v) and _number(old[0]) for v in old):
             for i, item in enumerate(new):
                 if not (_kind(item) == _kind(old[0]) or _number(item) and _number(old[0])):

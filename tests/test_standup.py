@@ -134,6 +134,14 @@ class TestCurriculumSpawns:
         env.reset()
         assert np.abs(env.qpos[:, env.act_qadr][:, :12] - env.quadruped_joint_pos[:12]).max() < 1e-9
 
+    def test_the_reramp_overlay_replaces_one_window_by_two(self):
+        from curiosity_rl.config import load_task_config
+
+        overlays = [f"experiments/ablations/standup_curriculum{tail}.yaml" for tail in ("", "_2048envs", "_2048envs_reramp")]
+        cfg = load_task_config("push_door", overlays)
+        assert cfg["env"]["spawn"]["joint_deviation_curriculum"] == [[200, 350], [1000, 1300]]
+        assert cfg["env"]["num_envs"] == 2048
+
     def test_bad_curriculum_is_refused(self):
         with pytest.raises(ValueError, match="standup_curriculum"):
             self.env(curriculum="[300,100]")
