@@ -308,7 +308,7 @@ class LocoManipEnv(VecEnv):
         if isinstance(value, (list, tuple)) and not value:
             return None
         try:
-            if isinstance(value, (list, tuple)) and value and all(isinstance(v, (list, tuple)) for v in value):
+            if isinstance(value, (list, tuple)) and all(isinstance(v, (list, tuple)) for v in value):
                 windows = tuple(cls._iteration_window({key: w}, key, allow_off=False) for w in value)
                 for (_, end), (start, _) in zip(windows, windows[1:]):
                     if start < end:
