@@ -65,6 +65,13 @@ env:
                                  # over [start, end] iterations, or over each of several windows in order
                                  # ([[200, 350], [1000, 1300]]: drops to 0 at 1000 and ramps again);
                                  # [] (or [0, 0]): off, the full deviation always
+    rise_practice:               # training only, not in the paper: a share of the episodes ends as a time-out
+                                 # (bootstrapped, like the 8 s one) once it has stood up and `stood_s` passed,
+                                 # so a sample holds more stand-ups; the share falls linearly from `share` at
+                                 # window[0] to 0 at window[1] (docs/results/standing.md); share 0: off
+      share: 0.0
+      stood_s: 1.0
+      window: [0, 0]
     quadruped_joint_pos:         # the quadruped spawn pose (Table 3's joint deviation is added to it)
       LF_HAA: 0.0
       LF_HFE: 0.4

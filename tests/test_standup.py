@@ -142,6 +142,42 @@ class TestCurriculumSpawns:
         assert cfg["env"]["spawn"]["joint_deviation_curriculum"] == [[200, 350], [1000, 1300]]
         assert cfg["env"]["num_envs"] == 2048
 
+    def test_rise_practice_ends_episodes_stood_s_after_standing_as_time_outs(self):
+        # The default spawn stands (biped), so every env stands from its first step.
+        overrides = ["env.sim.nthread=1", "env.spawn.rise_practice.share=1.0", "env.spawn.rise_practice.stood_s=0.2",
+                     "env.spawn.rise_practice.window=[100,300]"]
+        env = make("push_door", 8, seed=2, overrides=overrides)
+        zeros = torch.zeros(env.num_envs, env.num_actions)
+
+        def first_time_out(steps=40):
+            for step in range(1, steps + 1):
+                _, _, dones, extras = env.step(zeros)
+                if dones.any():
+                    return step, bool(extras["time_outs"][dones.bool()].all()), extras["log"]
+            return None, False, extras["log"]
+
+        assert env.rise_practice_share_now() == 0.0  # not training: off
+        env.activate_spawn_curriculum()
+        assert first_time_out()[0] is None  # iteration 0, before the window: no practice
+        env.set_learning_iteration(100)
+        env.reset()
+        step, all_time_outs, log = first_time_out()
+        assert step == 11 and all_time_outs  # stood at step 1, 10 policy steps (0.2 s) later a time-out
+        assert log["Metrics/rise_practice_share"] == pytest.approx(1.0)
+        env.set_learning_iteration(200)
+        assert env.rise_practice_share_now() == pytest.approx(0.5)  # falls linearly to 0 at the window's end
+        env.set_learning_iteration(300)
+        env.reset()
+        assert env.rise_practice_share_now() == 0.0 and first_time_out()[0] is None
+
+    def test_bad_rise_practice_is_refused(self):
+        for bad, match in (("share=1.5", r"rise_practice.share must lie in \[0, 1\]"),
+                           ("stood_s=0", "rise_practice.stood_s must be > 0"),
+                           ("window=[300,100]", r"rise_practice.window must be \[start, end\]"),
+                           ("share=0.5", r"its window is \[0, 0\]")):
+            with pytest.raises(ValueError, match=match):
+                make("push_door", 2, overrides=PAPER_SPAWN + [f"env.spawn.rise_practice.{bad}"])
+
     def test_bad_curriculum_is_refused(self):
         with pytest.raises(ValueError, match="standup_curriculum"):
             self.env(curriculum="[300,100]")

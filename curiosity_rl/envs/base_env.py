@@ -141,6 +141,9 @@ class LocoManipEnv(VecEnv):
         # Metrics/stood_up_rate and evaluate.py's time to stand read them.
         self.step_standing = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
         self.has_stood = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
+        # spawn.rise_practice: whether each episode is cut short after standing up, and its steps since then.
+        self.practice_episode = self.arrays.zeros(self.num_envs, dtype=self.arrays.bool_dtype())
+        self.steps_since_stood = self.arrays.zeros(self.num_envs, dtype=self.arrays.int_dtype())
         self.spawn_xy = np.zeros((self.num_envs, 2))  # the drawn initial pose, for evaluate.py's records
         self.spawn_yaw = np.zeros(self.num_envs)
 
@@ -273,6 +276,7 @@ class LocoManipEnv(VecEnv):
         self.standup_demos = None
         self.standup_curriculum = self._iteration_window(spawn, "standup_curriculum", allow_off=False)
         self.joint_deviation_curriculum = self._iteration_ramps(spawn, "joint_deviation_curriculum")
+        self._setup_rise_practice(spawn["rise_practice"])
         self.standup_frontier = float(spawn["standup_frontier"])
         if not 0.0 <= self.standup_frontier <= 1.0:
             raise ValueError(f"spawn.standup_frontier must lie in [0, 1], got {self.standup_frontier}")
@@ -280,6 +284,34 @@ class LocoManipEnv(VecEnv):
             self.standup_demos = StandUpDemos.load(spawn["standup_demos"])
             self.standup_demos.check_env(7 + len(C.ACTUATED_JOINTS), 6 + len(C.ACTUATED_JOINTS), self.step_dt,
                                          f"spawn.standup_demos {spawn['standup_demos']}")
+
+    def _setup_rise_practice(self, practice: dict) -> None:
+        """spawn.rise_practice: the share of training episodes cut short once they have stood up (None: off)."""
+        self.rise_practice_share = float(practice["share"])
+        stood_s = float(practice["stood_s"])
+        if not 0.0 <= self.rise_practice_share <= 1.0:
+            raise ValueError(f"spawn.rise_practice.share must lie in [0, 1] (0: off), got {practice['share']}")
+        if stood_s <= 0.0:
+            raise ValueError(f"spawn.rise_practice.stood_s must be > 0 seconds, got {practice['stood_s']}")
+        self.rise_practice_window = self._iteration_window(
+            {"rise_practice.window": practice["window"]}, "rise_practice.window", allow_off=True)
+        if self.rise_practice_share > 0.0 and self.rise_practice_window is None:
+            raise ValueError(f"spawn.rise_practice.share is {self.rise_practice_share} but its window is [0, 0] "
+                             "(off): give window: [start, end] iterations, or share 0")
+        if self.rise_practice_share == 0.0:
+            self.rise_practice_window = None
+        # Policy steps after the first standing step at which a practice episode times out.
+        self.rise_practice_steps = max(1, int(round(stood_s / self.step_dt)))
+
+    def rise_practice_share_now(self) -> float:
+        """The share of training resets that become practice episodes now: 0 outside the window."""
+        if not self.spawn_curriculum_active or self.rise_practice_window is None:
+            return 0.0
+        start, end = self.rise_practice_window
+        iteration = self._learning_iteration()
+        if not start <= iteration < end:
+            return 0.0
+        return self.rise_practice_share * (1.0 - (iteration - start) / (end - start))
 
     @staticmethod
     def _iteration_window(spawn: dict, key: str, allow_off: bool) -> tuple[int, int] | None:
@@ -328,7 +360,8 @@ class LocoManipEnv(VecEnv):
         """Training only (train.py): resets draw from the stand-up demos until the curriculum's end, and the
         spawn's joint deviation grows over `spawn.joint_deviation_curriculum`; every env is reset now so that
         the first episodes follow them too. Does nothing when neither is configured."""
-        if self.standup_demos is not None or self.joint_deviation_curriculum is not None:
+        if (self.standup_demos is not None or self.joint_deviation_curriculum is not None
+                or self.rise_practice_window is not None):
             self.spawn_curriculum_active = True
             self.reset()
 
@@ -446,6 +479,7 @@ class LocoManipEnv(VecEnv):
         # Per-env task success of this step, before any reset: evaluate.py reads it at episode ends.
         self.step_success = self._task_success(state)
         self.step_standing = self._standing(state)
+        self.steps_since_stood += self.has_stood  # counts from the step after the first standing one
         self.has_stood |= self.step_standing
         terminations = self._terminations(state)  # before the rewards: the termination term reads them
         state["terminated"] = functools.reduce(operator.or_, terminations.values())
@@ -457,6 +491,8 @@ class LocoManipEnv(VecEnv):
         self.episode_length_buf += 1
         time_outs = self.episode_length_buf >= self.max_episode_length  # a torch tensor on the PPO device
         time_outs = time_outs.to(self.arrays.device) if self.arrays.torch else time_outs.cpu().numpy()
+        if self.rise_practice_window is not None:  # practice episodes end `stood_s` after they stood up
+            time_outs = time_outs | (self.practice_episode & (self.steps_since_stood >= self.rise_practice_steps))
         terminated = state["terminated"] | unstable
         dones = terminated | time_outs
         log = self._step_log(state, unstable)
@@ -479,6 +515,8 @@ class LocoManipEnv(VecEnv):
                 log["Metrics/spawn_curriculum_progress"] = self.spawn_curriculum_progress()
             if self.joint_deviation_curriculum is not None:
                 log["Metrics/spawn_joint_deviation_scale"] = self.joint_deviation_scale()
+            if self.rise_practice_window is not None:
+                log["Metrics/rise_practice_share"] = self.rise_practice_share_now()
         extras = {"time_outs": self.arrays.to_torch(time_outs & ~terminated, self.device, torch.bool), "log": log}
         return (self._obs, self.arrays.to_torch(rewards, self.device),
                 self.arrays.to_torch(dones, self.device, torch.long), extras)
@@ -635,6 +673,9 @@ class LocoManipEnv(VecEnv):
         rand = self.env_cfg["randomization"]
         self.sim.reset(ids)
         self.has_stood[ids] = False
+        self.steps_since_stood[ids] = 0
+        share = self.rise_practice_share_now()
+        self.practice_episode[ids] = self.arrays.asarray(self.rng.random(n) < share) if share > 0.0 else False
         # Model fields: global friction, added base mass; the task adds its own.
         self.geom_friction[ids, :, 0] = put(uniform_mean_range(self.rng, rand["friction"], n)[:, None])
         self.body_mass[ids, self.base_id] = put(self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n))
