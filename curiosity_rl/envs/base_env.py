@@ -286,7 +286,8 @@ class LocoManipEnv(VecEnv):
                                          f"spawn.standup_demos {spawn['standup_demos']}")
 
     def _setup_rise_practice(self, practice: dict) -> None:
-        """spawn.rise_practice: the share of training episodes cut short once they have stood up (None: off)."""
+        """spawn.rise_practice: the share of training episodes cut short once they have stood up; the window is
+        None when it is off (share 0)."""
         self.rise_practice_share = float(practice["share"])
         stood_s = float(practice["stood_s"])
         if not 0.0 <= self.rise_practice_share <= 1.0:
@@ -358,8 +359,9 @@ class LocoManipEnv(VecEnv):
 
     def activate_spawn_curriculum(self) -> None:
         """Training only (train.py): resets draw from the stand-up demos until the curriculum's end, and the
-        spawn's joint deviation grows over `spawn.joint_deviation_curriculum`; every env is reset now so that
-        the first episodes follow them too. Does nothing when neither is configured."""
+        spawn's joint deviation grows over `spawn.joint_deviation_curriculum`, and `spawn.rise_practice` cuts a
+        share of the episodes short over its window; every env is reset now so that the first episodes follow
+        them too. Does nothing when none is configured."""
         if (self.standup_demos is not None or self.joint_deviation_curriculum is not None
                 or self.rise_practice_window is not None):
             self.spawn_curriculum_active = True
