@@ -312,7 +312,7 @@ class LocoManipEnv(VecEnv):
         iteration = self._learning_iteration()
         if not start <= iteration < end:
             return 0.0
-        return self.rise_practice_share * (1.0 - (iteration - start) / (end - start))
+        return self.rise_practice_share * (1.0 - curriculum_progress(iteration, start, end))
 
     @staticmethod
     def _iteration_window(spawn: dict, key: str, allow_off: bool) -> tuple[int, int] | None:
