@@ -111,13 +111,19 @@ def logged_column(path: str | Path, column: str) -> dict[int, float | None]:
 class ProgressLogger(Logger):
     """rsl_rl's Logger with one console line per iteration and a CSV row per iteration."""
 
-    def __init__(self, *args, label: str = "", wall_offset_s: float = 0.0, **kwargs):
+    def __init__(self, *args, label: str = "", wall_offset_s: float = 0.0, recorder=None, **kwargs):
         super().__init__(*args, **kwargs)
+        self.recorder = recorder  # exploration.ExplorationRecorder, or None
         # Record the git state of this project rather than that of the installed rsl_rl.
         self.git_status_repos = [str(Path(__file__).resolve().parent)]
         self.label = label
         self.wall_offset_s = wall_offset_s
         self.start_time = time.time()
+
+    def process_env_step(self, *args, **kwargs) -> None:
+        super().process_env_step(*args, **kwargs)
+        if self.recorder is not None:
+            self.recorder.on_step()
 
     def log(self, it: int, start_it: int, total_it: int, collect_time: float, learn_time: float, **kwargs) -> None:
         if self.writer is None:
@@ -128,6 +134,8 @@ class ProgressLogger(Logger):
         steps_per_it = self.cfg["num_steps_per_env"] * self.num_envs * self.gpu_world_size
         wall = self.wall_offset_s + time.time() - self.start_time
         row = self.writer.end_iteration(it, env_steps=(it + 1) * steps_per_it, wall_s=wall)
+        if self.recorder is not None:  # after the row: a snapshot never runs ahead of the metrics
+            self.recorder.end_iteration(it)
         done = it + 1 - start_it
         eta = (time.time() - self.start_time) / done * (total_it - start_it - done)
 

@@ -63,7 +63,8 @@ def latest_checkpoint(run_dir: str | Path) -> Path | None:
 
 # Settings that say how long and on what a run executes, not what it learns: a resumed run may change them
 # (a longer budget, another thread count under the ablation launcher, another device).
-EXECUTION_KEYS = (("run", "max_iterations"), ("run", "torch_threads"), ("run", "device"), ("env", "sim", "nthread"))
+EXECUTION_KEYS = (("run", "max_iterations"), ("run", "torch_threads"), ("run", "device"), ("env", "sim", "nthread"),
+                  ("run", "exploration"))  # logging only: never changes what is learned
 
 
 def _without_execution_keys(cfg: dict) -> dict:

@@ -24,6 +24,8 @@ from curiosity_rl.csv_logging import METRICS_FILE, CsvLogWriter, ProgressLogger,
 from curiosity_rl.distributed import apply_to_config, current_rank, rank_device
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.registry import load_config
+from curiosity_rl.exploration import ExplorationRecorder
+from curiosity_rl.exploration import check_settings as check_exploration_settings
 
 REWARDS = ("curiosity", "sparse", "dense")
 PROFILES = ("cpu", "gpu")
@@ -64,6 +66,7 @@ def train(args: argparse.Namespace) -> Path:
     if args.task not in REGISTRY:
         raise ValueError(f"unknown task {args.task!r}; known tasks: {sorted(REGISTRY)}")
     cfg = resolve_config(args)
+    check_exploration_settings(cfg["run"]["exploration"])
     rank = current_rank()
     run_dir = R.run_path(args.run_dir, args.task, args.reward, cfg)  # named by the launch's seed, for every rank
     device = rank_device(args.device or cfg["run"]["device"], rank, torch.cuda.is_available())
@@ -98,8 +101,17 @@ def train(args: argparse.Namespace) -> Path:
         except RuntimeError as err:
             raise ConfigError(f"{checkpoint} does not fit this config's networks (train.actor, train.critic, "
                               f"rnd): {' '.join(str(err).split())[:300]}") from err
+    recorder = None
+    if rank.writes and cfg["run"]["exploration"]["enabled"]:  # checks the settings and a continued file
+        start_at = runner.current_learning_iteration + 1 if checkpoint is not None else 0
+        recorder = ExplorationRecorder(run_dir, env, runner.alg.rnd, train_cfg["algorithm"].get("rnd_cfg"),
+                                       train_cfg["num_steps_per_env"], cfg["run"]["exploration"],
+                                       seed=int(cfg["env"]["seed"]), start_iteration=start_at,
+                                       fork_source=Path(args.fork_from).parent if fork is not None else None)
     if rank.writes:
         R.write_config(run_dir, cfg)
+        if recorder is not None:
+            recorder.write_initial()
         if fork is not None:
             R.write_fork(run_dir, checkpoint, *fork)
             print(f"forked {run_dir} from {checkpoint} (iteration {fork[0]}); config differences: "
@@ -122,7 +134,8 @@ def train(args: argparse.Namespace) -> Path:
     runner.logger = ProgressLogger(str(run_dir), train_cfg, env.cfg, env.num_envs, rank.distributed,
                                    rank.world_size, rank.rank, device,  # ranks > 0 neither log nor save
                                    label=f"[{args.task} {run_dir.name}]",
-                                   wall_offset_s=writer_probe.last_wall_s() if writer_probe else 0.0)
+                                   wall_offset_s=writer_probe.last_wall_s() if writer_probe else 0.0,
+                                   recorder=recorder)
     total = int(cfg["run"]["max_iterations"])
     remaining = total - start
     if remaining <= 0:

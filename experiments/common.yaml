@@ -217,3 +217,8 @@ run:
   device: cpu
   torch_threads: 2
   init_at_random_ep_len: true
+  exploration:                   # snapshots of the curiosity state for `python -m curiosity_rl.explore`
+    enabled: true                # (curiosity_rl/exploration.py): every `every` iterations `samples` random
+    every: 20                    # (step, env) pairs of the rollout keep their raw curiosity state, context
+    samples: 128                 # and RND error; every `rnd_every`-th snapshot also keeps the RND modules.
+    rnd_every: 5                 # <1% of an iteration, ~150 KB per 2000 iterations (docs/results/exploration.md)

@@ -29,6 +29,7 @@ from tensordict import TensorDict
 
 from curiosity_rl.config import check_task_sections
 from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.exploration_spec import ExplorationSpec, numbered_spec
 from curiosity_rl.envs.math_utils import quat_mul, quat_to_mat, yaw_quat
 from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
 from curiosity_rl.envs.observations import ROBOT_OBS_TERMS, Frames, ObsTerm, in_fov, noise_scale_vector
@@ -796,6 +797,16 @@ class LocoManipEnv(VecEnv):
 
     def _task_rnd_state(self, cam_pos: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+    def exploration_spec(self) -> ExplorationSpec:
+        """Names, units and ranges of the curiosity state (and context) for the exploration snapshots; a
+        task overrides it with its own names (envs/exploration_spec.py)."""
+        return numbered_spec(int(self._obs["rnd_state"].shape[1]))
+
+    def exploration_context(self, ids: np.ndarray) -> np.ndarray:
+        """(len(ids), n) host array of the spec's context dimensions at the current state, for the
+        envs `ids` (host indices); none by default."""
+        return np.zeros((len(ids), 0), dtype=np.float32)
 
     def _task_success(self, state: dict) -> np.ndarray:
         raise NotImplementedError

@@ -17,6 +17,7 @@ import numpy as np
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.base_env import LocoManipEnv
+from curiosity_rl.envs.exploration_spec import ExplorationSpec, door_spec
 from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
 from curiosity_rl.envs.ood import Sweep
 from curiosity_rl.envs.randomization import uniform_mean_range
@@ -201,6 +202,10 @@ class DoorEnv(LocoManipEnv):
         dist = xp.linalg.vector_norm(self.site_xpos[:, self.marker_site] - cam_pos, axis=1)
         return xp.concat([self.qpos[:, self.door_qadr], self.qvel[:, self.door_dadr],
                           xp.minimum(dist, self.distance_clip)[:, None]], axis=1)
+
+    def exploration_spec(self) -> ExplorationSpec:
+        hinge_max, handle_max = (float(v) for v in self.model.jnt_range[to_numpy(self.door_jnt), 1])
+        return door_spec(hinge_max, handle_max, float(self.distance_clip))
 
     def _task_success(self, state: dict):
         lo, hi = self.success_range

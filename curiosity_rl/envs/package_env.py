@@ -11,6 +11,7 @@ import numpy as np
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.base_env import LocoManipEnv
+from curiosity_rl.envs.exploration_spec import ExplorationSpec, package_spec
 from curiosity_rl.envs.observations import Frames, ObsTerm, camera_point
 from curiosity_rl.envs.ood import Sweep
 from curiosity_rl.envs.randomization import uniform_mean_range
@@ -182,6 +183,21 @@ class PackageEnv(LocoManipEnv):
         return xp.concat([self.qvel[:, self.package_dadr: self.package_dadr + 3],
                           xp.minimum(d_pb, self.distance_clip)[:, None],
                           xp.minimum(d_cp, self.distance_clip)[:, None]], axis=1)
+
+    def exploration_spec(self) -> ExplorationSpec:
+        start_to_bin = float(np.linalg.norm(self.bin_pos0[:2] - self.package_qpos0[:2]))
+        return package_spec(start_to_bin, float(self.distance_clip))
+
+    def exploration_context(self, ids: np.ndarray) -> np.ndarray:
+        """[displacement of the package from its start along the start-to-bin direction (horizontal),
+        package height] of the envs `ids`."""
+        package = np.asarray(to_numpy(self.qpos[ids, self.package_qadr: self.package_qadr + 3]), dtype=np.float64)
+        bin_xy = np.asarray(to_numpy(self.body_pos[ids, self.bin_id, :2]), dtype=np.float64)
+        start = self.package_start[ids]
+        towards = bin_xy - start
+        towards /= np.maximum(np.linalg.norm(towards, axis=1, keepdims=True), 1e-9)
+        moved = np.sum((package[:, :2] - start) * towards, axis=1)
+        return np.stack([moved, package[:, 2]], axis=1).astype(np.float32)
 
     def _task_episode_parameters(self) -> dict[str, np.ndarray]:
         bin_xy = np.array(to_numpy(self.body_pos[:, self.bin_id, :2]))
