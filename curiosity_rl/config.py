@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 from pathlib import Path
 from typing import Any
 
@@ -136,18 +137,27 @@ def checked_value(old: Any, new: Any, source: str, key: str) -> Any:
         return copy.deepcopy(new)
     expected, got = _kind(old), _kind(new)
     if isinstance(old, float) and not isinstance(new, bool):
+        value = None
         if isinstance(new, (int, float)):
-            return float(new)
-        if isinstance(new, str):
+            value = float(new)
+        elif isinstance(new, str):
             try:
-                return float(new)
+                value = float(new)
             except ValueError:
                 pass
+        if value is not None:
+            if not math.isfinite(value):  # a NaN weight would only surface later as rsl_rl's NaN-reward abort
+                raise ConfigError(f"{source}: '{key}' expects a finite number (default {old!r}), got {new!r}; "
+                                  f"accepted: finite numbers (not NaN or infinity)")
+            return value
     elif isinstance(old, list) and isinstance(new, list):
         if key in WINDOW_LIST_KEYS:  # one [start, end] or a list of them: the env checks which and names both
             return copy.deepcopy(new)
         if old and all(_kind(v) == _kind(old[0]) or _number(v) and _number(old[0]) for v in old):
             for i, item in enumerate(new):
+                if _number(item) and not math.isfinite(item):
+                    raise ConfigError(f"{source}: '{key}[{i}]' expects a finite number, got {item!r}; "
+                                      f"accepted: finite numbers (not NaN or infinity)")
                 if not (_kind(item) == _kind(old[0]) or _number(item) and _number(old[0])):
                     raise ConfigError(f"{source}: '{key}[{i}]' expects {_kind(old[0])} like the default {old!r}, "
                                       f"got {item!r} ({_kind(item)})")

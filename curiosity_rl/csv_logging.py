@@ -108,12 +108,43 @@ def logged_column(path: str | Path, column: str) -> dict[int, float | None]:
             for row in read_metrics(path)}
 
 
+def missing_iterations(path: str | Path, upto: int) -> list[int]:
+    """Iterations 0..upto that have no row in a metrics.csv (all of them if the file is absent)."""
+    logged = set(logged_column(path, "iteration"))
+    return [it for it in range(upto + 1) if it not in logged]
+
+
+def _ranges(values: list[int]) -> str:
+    """[2, 3, 4, 9] -> '2-4, 9'."""
+    parts, start = [], None
+    for i, v in enumerate(values):
+        if start is None:
+            start = v
+        if i + 1 == len(values) or values[i + 1] != v + 1:
+            parts.append(f"{start}-{v}" if v > start else f"{v}")
+            start = None
+    return ", ".join(parts)
+
+
+def check_rows_before(path: str | Path, checkpoint_iteration: int) -> None:
+    """Refuse to resume a run whose metrics.csv lacks rows before its checkpoint: the resumed run would
+    go on with a silent gap in its curves and in the gated schedule's replay."""
+    missing = missing_iterations(path, checkpoint_iteration)
+    if missing:
+        raise ValueError(
+            f"--resume: {path} lacks the rows of iterations {_ranges(missing)}, before the checkpoint "
+            f"model_{checkpoint_iteration}.pt; restore the file (an archived metrics.csv), or resume from a "
+            f"checkpoint before the gap by moving the later model_<it>.pt files away")
+
+
 class ProgressLogger(Logger):
     """rsl_rl's Logger with one console line per iteration and a CSV row per iteration."""
 
     def __init__(self, *args, label: str = "", wall_offset_s: float = 0.0, recorder=None, **kwargs):
         super().__init__(*args, **kwargs)
         self.recorder = recorder  # exploration.ExplorationRecorder, or None
+        self.stop_signals = None  # run_dir.StopSignals: holds a stop signal while a row is written
+        self.last_logged_iteration: int | None = None
         # Record the git state of this project rather than that of the installed rsl_rl.
         self.git_status_repos = [str(Path(__file__).resolve().parent)]
         self.label = label
@@ -128,6 +159,10 @@ class ProgressLogger(Logger):
     def log(self, it: int, start_it: int, total_it: int, collect_time: float, learn_time: float, **kwargs) -> None:
         if self.writer is None:
             return
+        with self.stop_signals.held() if self.stop_signals is not None else contextlib.nullcontext():
+            self._log(it, start_it, total_it, collect_time, learn_time, **kwargs)
+
+    def _log(self, it: int, start_it: int, total_it: int, collect_time: float, learn_time: float, **kwargs) -> None:
         with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl's multi-line block
             super().log(it=it, start_it=start_it, total_it=total_it, collect_time=collect_time,
                         learn_time=learn_time, **kwargs)
@@ -136,6 +171,7 @@ class ProgressLogger(Logger):
         row = self.writer.end_iteration(it, env_steps=(it + 1) * steps_per_it, wall_s=wall)
         if self.recorder is not None:  # after the row: a snapshot never runs ahead of the metrics
             self.recorder.end_iteration(it)
+        self.last_logged_iteration = it
         done = it + 1 - start_it
         eta = (time.time() - self.start_time) / done * (total_it - start_it - done)
 

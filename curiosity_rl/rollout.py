@@ -19,7 +19,7 @@ import yaml
 from tensordict import TensorDict
 
 from curiosity_rl.config import apply_overrides, drop_moved_keys, fill_legacy_values, load_task_config, strict_merge
-from curiosity_rl.run_dir import CONFIG_FILE, checkpoints, latest_checkpoint, runner_cfg
+from curiosity_rl.run_dir import CONFIG_FILE, check_checkpoint_readable, checkpoints, latest_checkpoint, runner_cfg
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.base_env import LocoManipEnv
 
@@ -111,6 +111,7 @@ def load_policy(env: LocoManipEnv, cfg: dict, checkpoint: Path, stochastic: bool
     train_cfg.pop("logger")
     with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints the networks
         runner = OnPolicyRunner(env, train_cfg, log_dir=None, device="cpu")
+    check_checkpoint_readable(checkpoint)
     try:
         runner.load(str(checkpoint), map_location="cpu")
     except (RuntimeError, KeyError) as err:

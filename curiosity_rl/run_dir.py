@@ -13,6 +13,7 @@ none imports another's helpers.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import re
 import shutil
@@ -30,7 +31,8 @@ CHECKPOINT_PATTERN = re.compile(r"model_(\d+)\.pt")
 
 __all__ = ["CONFIG_FILE", "METRICS_FILE", "POLICY_FILE", "EXECUTION_KEYS", "run_name", "run_path",
            "checkpoint_path", "checkpoints", "latest_checkpoint", "check_run_dir", "check_fork", "write_fork", "write_config",
-           "runner_cfg", "raise_keyboard_interrupt"]
+           "runner_cfg", "StopSignals", "check_checkpoint_readable", "CorruptCheckpointError",
+           "checkpoint_iteration", "raise_keyboard_interrupt"]
 
 
 def run_name(reward: str, cfg: dict) -> str:
@@ -53,6 +55,14 @@ def checkpoints(run_dir: str | Path) -> list[tuple[int, Path]]:
     found = [(int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt")
              if (m := CHECKPOINT_PATTERN.fullmatch(p.name))]
     return sorted(found)
+
+
+def checkpoint_iteration(checkpoint: str | Path) -> int:
+    """The iteration of a model_<it>.pt."""
+    match = CHECKPOINT_PATTERN.fullmatch(Path(checkpoint).name)
+    if match is None:
+        raise ValueError(f"{checkpoint} is not named like a checkpoint, model_<iteration>.pt")
+    return int(match.group(1))
 
 
 def latest_checkpoint(run_dir: str | Path) -> Path | None:
@@ -136,6 +146,23 @@ def check_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
         raise ConfigError("--resume: the command line resolves to a different config than the run's:\n  "
                           + "\n  ".join(diffs) + hint)
     return checkpoint
+
+
+class CorruptCheckpointError(ValueError):
+    """A checkpoint file torch cannot read (truncated by a kill mid-write, or not a checkpoint)."""
+
+
+def check_checkpoint_readable(checkpoint: str | Path) -> None:
+    """Raise CorruptCheckpointError, naming the file, if torch cannot load it; before its networks are
+    compared with a config, so that a broken file is not reported as a config mismatch."""
+    import torch
+
+    try:
+        torch.load(str(checkpoint), map_location="cpu", weights_only=False)
+    except Exception as err:  # torch raises RuntimeError, EOFError, UnpicklingError, ... for broken files
+        raise CorruptCheckpointError(
+            f"{checkpoint} is corrupt or unreadable (torch.load: {' '.join(str(err).split())[:200]}); it may be a "
+            f"partly written file: delete it to go on from the run's previous checkpoint") from err
 
 
 def check_fork(checkpoint: str | Path, cfg: dict) -> tuple[int, dict]:
@@ -227,6 +254,33 @@ def runner_cfg(cfg: dict) -> dict:
     return train
 
 
+class StopSignals:
+    """SIGTERM / SIGINT handler: stop like Ctrl-C, so that the run saves a checkpoint on the way out; a
+    signal that arrives while an iteration's metrics row is being written (`with stop_signals.held():`)
+    waits until the row is complete, so a checkpoint is never saved without its row."""
+
+    def __init__(self):
+        self.holding = False
+        self.pending: int | None = None
+
+    def __call__(self, signum, frame):
+        if self.holding:
+            self.pending = signum
+        else:
+            raise KeyboardInterrupt(f"signal {signum}")
+
+    @contextlib.contextmanager
+    def held(self):
+        self.holding = True
+        try:
+            yield
+        finally:
+            self.holding = False
+            if self.pending is not None:
+                signum, self.pending = self.pending, None
+                raise KeyboardInterrupt(f"signal {signum}")
+
+
 def raise_keyboard_interrupt(signum, frame):
-    """SIGTERM handler: stop like Ctrl-C, so that the run saves a checkpoint on the way out."""
+    """SIGTERM handler of the launchers: stop like Ctrl-C."""
     raise KeyboardInterrupt(f"signal {signum}")

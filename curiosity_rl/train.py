@@ -20,7 +20,7 @@ import torch
 
 from curiosity_rl import run_dir as R
 from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError
-from curiosity_rl.csv_logging import METRICS_FILE, CsvLogWriter, ProgressLogger, logged_column
+from curiosity_rl.csv_logging import METRICS_FILE, CsvLogWriter, ProgressLogger, check_rows_before, logged_column
 from curiosity_rl.distributed import apply_to_config, current_rank, rank_device
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.registry import load_config
@@ -80,6 +80,8 @@ def train(args: argparse.Namespace) -> Path:
         checkpoint = R.check_run_dir(run_dir, cfg, args.resume)
     else:  # rank 0 checks and writes the run directory; the others only read the checkpoint to resume from
         checkpoint = R.latest_checkpoint(run_dir) if args.resume and run_dir.exists() else None
+    if rank.writes and checkpoint is not None:
+        check_rows_before(run_dir / METRICS_FILE, R.checkpoint_iteration(checkpoint))
     if fork is not None:
         checkpoint = Path(args.fork_from)
     cfg = apply_to_config(cfg, rank)
@@ -96,6 +98,7 @@ def train(args: argparse.Namespace) -> Path:
     train_cfg = R.runner_cfg(cfg)
     runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=device)  # its logger is replaced below
     if checkpoint is not None:  # loaded before anything is written: networks of other shapes are refused here
+        R.check_checkpoint_readable(checkpoint)
         try:
             runner.load(str(checkpoint), map_location=device)
         except RuntimeError as err:
@@ -141,7 +144,9 @@ def train(args: argparse.Namespace) -> Path:
     if remaining <= 0:
         print(f"{run_dir} has already run {start} of {total} iterations")
     else:
-        previous = signal.signal(signal.SIGTERM, R.raise_keyboard_interrupt)
+        stop_signals = R.StopSignals()
+        runner.logger.stop_signals = stop_signals
+        previous = {sig: signal.signal(sig, stop_signals) for sig in (signal.SIGTERM, signal.SIGINT)}
         try:
             # Also on resume: the env starts with every episode at step 0, and without spreading them the
             # first 8 s after a resume would log only the episodes that failed early.
@@ -149,15 +154,28 @@ def train(args: argparse.Namespace) -> Path:
                          init_at_random_ep_len=bool(cfg["run"]["init_at_random_ep_len"]))
         except KeyboardInterrupt:
             if rank.writes:
-                path = R.checkpoint_path(run_dir, runner.current_learning_iteration)
-                runner.save(str(path))
-                print(f"interrupted: saved {path.name}; continue with --resume", file=sys.stderr)
+                save_on_interrupt(runner, run_dir)
             raise
         finally:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
     if rank.writes:
         runner.export_policy_to_onnx(str(run_dir), R.POLICY_FILE)
     return run_dir
+
+
+def save_on_interrupt(runner, run_dir: Path) -> None:
+    """Save the weights of the last iteration this process completed, as model_<it>.pt beside its metrics
+    row; an interrupt before the first iteration ended has nothing new to save."""
+    last = runner.logger.last_logged_iteration
+    if last is None:
+        found = R.latest_checkpoint(run_dir)
+        print("interrupted before the first iteration ended: nothing new to save; --resume goes on from "
+              + (found.name if found else "iteration 0"), file=sys.stderr)
+        return
+    path = R.checkpoint_path(run_dir, runner.current_learning_iteration)
+    runner.save(str(path))
+    print(f"interrupted: saved {path.name}; continue with --resume", file=sys.stderr)
 
 
 def build_parser() -> argparse.ArgumentParser:
