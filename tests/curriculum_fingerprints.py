@@ -251,7 +251,7 @@ def report(expected: dict, results: dict) -> int:
         channels = [c for c in CHANNELS if got[c] != want[c]]
         first = next((s for s in sorted(want["checkpoints"], key=int)
                       if got["checkpoints"].get(s) != want["checkpoints"][s]), "end")
-        print(f"DIFF {name}: channels {channels}, first differing checkpoint: step {first}")
+        print(f"DIFF {name}: channels {channels}, differing by step {first} (running digests every {CHECKPOINT_EVERY})")
     print(f"{len(results) - len(differing)}/{len(results)} cases identical")
     return 1 if differing else 0
 

@@ -29,17 +29,18 @@ from tensordict import TensorDict
 
 from curiosity_rl.config import check_task_sections
 from curiosity_rl.envs import constants as C
+from curiosity_rl.envs.curriculum import Curricula
 from curiosity_rl.envs.exploration_spec import ExplorationSpec, numbered_spec
 from curiosity_rl.envs.math_utils import quat_mul, quat_to_mat, yaw_quat
 from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
 from curiosity_rl.envs.observations import ROBOT_OBS_TERMS, Frames, ObsTerm, in_fov, noise_scale_vector
 from curiosity_rl.envs.ood import POSE_SWEEP, Sweep
 from curiosity_rl.envs.randomization import ROBOT_RANDOMIZATION, check_randomization, uniform_mean_range
-from curiosity_rl.envs.rewards import (REWARD_GROUPS, RewardManager, RewardSchedule, RewardTerm, iteration_success,
-                                       reward_table)
+from curiosity_rl.envs.rewards import RewardManager, RewardSchedule, RewardTerm, reward_table
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import make_simulation
-from curiosity_rl.envs.standup_demos import StandUpDemos, curriculum_progress, ramps_progress
+from curiosity_rl.envs.standup_demos import StandUpDemos
+from curiosity_rl.envs.terminations import collision_scope, diverged, robot_terminations, scope_is_narrowed
 from curiosity_rl.envs.xp import ArrayContext, copy, flatnonzero, mean, to_numpy
 
 
@@ -126,7 +127,8 @@ class LocoManipEnv(VecEnv):
         params.update(self._task_reward_params())
         self.rewards = RewardManager(rcfg["weights"], reward_table(self.reward_terms), params, self.step_dt,
                                      self.num_envs, task=self.task_name, arrays=self.arrays)
-        self._setup_schedule()
+        # The reward schedule, the spawn curricula and the learning iteration they follow (envs/curriculum.py).
+        self.curricula = Curricula(self.cfg, self.rewards, self.step_dt)
         self._standing_cos = np.cos(np.deg2rad(float(rcfg["standing_fraction_upright_deg"])))
         self._standing_height = float(rcfg["standing_fraction_height"])
 
@@ -169,58 +171,12 @@ class LocoManipEnv(VecEnv):
             if edit is not None:
                 edit(spec)
 
-        return build_model(cls.scene_xml, sim=env_cfg["sim"], self_contact_sensors=cls._scope_is_narrowed(env_cfg),
+        return build_model(cls.scene_xml, sim=env_cfg["sim"], self_contact_sensors=scope_is_narrowed(env_cfg),
                            edit=edit_spec)
 
     @classmethod
     def edit_scene(cls, spec: mujoco.MjSpec, task_cfg: dict) -> None:
         """The task's edits of its scene spec before compiling, from the config's `env.task` section."""
-
-    def _setup_schedule(self) -> None:
-        """The reward schedule (top-level `schedule` section) counts learning iterations in policy steps."""
-        self.schedule = self.cfg.get("schedule", {"enabled": False})
-        if self.schedule["enabled"]:
-            unknown = sorted(set(self.schedule["groups"]) - set(REWARD_GROUPS))
-            if unknown:
-                raise ValueError(f"schedule.groups: unknown groups {unknown}; known groups: {list(REWARD_GROUPS)}")
-        self.reward_schedule = RewardSchedule(self.schedule)
-        self._iteration_success: list[float] = []  # this iteration's per-step success fractions (the gate's input)
-        self.steps_per_iteration = int(self.cfg.get("train", {}).get("num_steps_per_env", 24))
-        self.common_step_counter = 0  # policy steps since the start of training (set on resume)
-        self._apply_schedule()
-
-    def set_learning_iteration(self, iteration: int, logged_success: dict[int, float | None] | None = None) -> None:
-        """Continue the reward schedule from a learning iteration (on resume). A gated schedule
-        (schedule.ramp_start_success) replays the run's logged success {iteration: Metrics/success_rate}."""
-        self.common_step_counter = int(iteration) * self.steps_per_iteration
-        self._iteration_success = []
-        if self.reward_schedule.gated:
-            if logged_success is None:
-                raise ValueError("a gated reward schedule (schedule.ramp_start_success) needs the run's logged "
-                                 "success to resume from")
-            self.reward_schedule.replay(logged_success, int(iteration))
-        self._apply_schedule()
-
-    def _apply_schedule(self) -> None:
-        if not self.schedule["enabled"]:
-            return
-        self.schedule_scale = self.reward_schedule.scale(self._learning_iteration())
-        for group in self.schedule["groups"]:
-            self.rewards.set_group_scale(group, self.schedule_scale)
-
-    def _end_schedule_step(self, log: dict) -> None:
-        """Feed a gated schedule this step's success; at an iteration's last step, close the iteration."""
-        if not self.reward_schedule.gated:
-            return
-        if "Metrics/success_rate" in log:
-            self._iteration_success.append(log["Metrics/success_rate"])
-        if self.common_step_counter % self.steps_per_iteration == 0:
-            iteration = self.common_step_counter // self.steps_per_iteration - 1
-            self.reward_schedule.end_iteration(iteration, iteration_success(self._iteration_success))
-            self._iteration_success = []
-            # Logged at the iteration's last step only, so that the iteration's mean is the value itself.
-            start = self.reward_schedule.ramp_start
-            log["Metrics/reward_ramp_start"] = -1.0 if start is None else float(start)
 
     def _setup_robot(self, control: dict) -> None:
         m = self.model
@@ -243,7 +199,6 @@ class LocoManipEnv(VecEnv):
         self.biped_fraction = float(spawn["biped_fraction"])
         if not 0.0 <= self.biped_fraction <= 1.0:
             raise ValueError(f"spawn.biped_fraction must lie in [0, 1], got {self.biped_fraction}")
-        self._setup_standup_demos(spawn)
         self.quadruped_joint_pos = self._leg_pose(spawn["quadruped_joint_pos"], "spawn.quadruped_joint_pos")
         self.biped_joint_pos = self._leg_pose(spawn["biped_joint_pos"], "spawn.biped_joint_pos")
         self.base_qadr = m.jnt_qposadr[m.joint(C.BASE_FREE_JOINT).id]
@@ -264,142 +219,11 @@ class LocoManipEnv(VecEnv):
         self.cam_local_mat = cam_local_mat.reshape(3, 3)
         sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
         self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
-        self._setup_collision_scope(self.env_cfg["terminations"])
+        self.terminating_parts, self.self_collision_terminates = collision_scope(self.env_cfg["terminations"])
         # The model carries the self-contact sensors exactly when the scope needs them (compile_model).
         self.self_contact_sensor_adr = (np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
                                         if C.self_contact_sensor(C.BASE_BODY) in sensor_adr else None)
         self._sensor_adr = sensor_adr
-
-    def _setup_standup_demos(self, spawn: dict) -> None:
-        """The reverse-curriculum spawns of recorded stand-ups (envs/standup_demos.py); off until training
-        turns them on (activate_spawn_curriculum)."""
-        self.spawn_curriculum_active = False
-        self.standup_demos = None
-        self.standup_curriculum = self._iteration_window(spawn, "standup_curriculum", allow_off=False)
-        self.joint_deviation_curriculum = self._iteration_ramps(spawn, "joint_deviation_curriculum")
-        self._setup_rise_practice(spawn["rise_practice"])
-        self.standup_frontier = float(spawn["standup_frontier"])
-        if not 0.0 <= self.standup_frontier <= 1.0:
-            raise ValueError(f"spawn.standup_frontier must lie in [0, 1], got {self.standup_frontier}")
-        if spawn["standup_demos"]:
-            self.standup_demos = StandUpDemos.load(spawn["standup_demos"])
-            self.standup_demos.check_env(7 + len(C.ACTUATED_JOINTS), 6 + len(C.ACTUATED_JOINTS), self.step_dt,
-                                         f"spawn.standup_demos {spawn['standup_demos']}")
-
-    def _setup_rise_practice(self, practice: dict) -> None:
-        """spawn.rise_practice: the share of training episodes cut short once they have stood up; the window is
-        None when it is off (share 0)."""
-        self.rise_practice_share = float(practice["share"])
-        stood_s = float(practice["stood_s"])
-        if not 0.0 <= self.rise_practice_share <= 1.0:
-            raise ValueError(f"spawn.rise_practice.share must lie in [0, 1] (0: off), got {practice['share']}")
-        if stood_s <= 0.0:
-            raise ValueError(f"spawn.rise_practice.stood_s must be > 0 seconds, got {practice['stood_s']}")
-        self.rise_practice_window = self._iteration_window(
-            {"rise_practice.window": practice["window"]}, "rise_practice.window", allow_off=True)
-        if self.rise_practice_share > 0.0 and self.rise_practice_window is None:
-            raise ValueError(f"spawn.rise_practice.share is {self.rise_practice_share} but its window is [0, 0] "
-                             "(off): give window: [start, end] iterations, or share 0")
-        if self.rise_practice_share == 0.0:
-            self.rise_practice_window = None
-        # Policy steps after the first standing step at which a practice episode times out.
-        self.rise_practice_steps = max(1, int(round(stood_s / self.step_dt)))
-
-    def rise_practice_share_now(self) -> float:
-        """The share of training resets that become practice episodes now: 0 outside the window."""
-        if not self.spawn_curriculum_active or self.rise_practice_window is None:
-            return 0.0
-        start, end = self.rise_practice_window
-        iteration = self._learning_iteration()
-        if not start <= iteration < end:
-            return 0.0
-        return self.rise_practice_share * (1.0 - curriculum_progress(iteration, start, end))
-
-    @staticmethod
-    def _iteration_window(spawn: dict, key: str, allow_off: bool) -> tuple[int, int] | None:
-        """spawn.<key> as (start, end) learning iterations, 0 <= start < end; [0, 0] is None when allowed."""
-        value = spawn[key]
-        off = ", or [0, 0] (off)" if allow_off else ""
-        if (not isinstance(value, (list, tuple)) or len(value) != 2
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-            raise ValueError(f"spawn.{key} must be [start, end] iterations{off}, got {value!r}")
-        start, end = (int(v) for v in value)
-        if allow_off and start == end == 0:
-            return None
-        if not 0 <= start < end:
-            raise ValueError(f"spawn.{key} must be [start, end] iterations with 0 <= start < end{off}, "
-                             f"got {spawn[key]}")
-        return start, end
-
-    @classmethod
-    def _iteration_ramps(cls, spawn: dict, key: str) -> tuple[tuple[int, int], ...] | None:
-        """spawn.<key> as ramps: one [start, end] window, or a list of them in order without overlap
-        ([[200, 350], [1000, 1300]]: the factor ramps up, holds at 1, drops to 0 and ramps up again); [] and
-        [0, 0] are None (off)."""
-        value = spawn[key]
-        accepted = ("accepted: [start, end], windows in order such as [[200, 350], [1000, 1300]], "
-                    "or [] / [0, 0] (off)")
-        if isinstance(value, (list, tuple)) and not value:
-            return None
-        try:
-            if isinstance(value, (list, tuple)) and all(isinstance(v, (list, tuple)) for v in value):
-                windows = tuple(cls._iteration_window({key: w}, key, allow_off=False) for w in value)
-                for (_, end), (start, _) in zip(windows, windows[1:]):
-                    if start < end:
-                        raise ValueError(f"spawn.{key}: each window must start at or after the previous one's "
-                                         f"end, got {value}")
-                return windows
-            window = cls._iteration_window(spawn, key, allow_off=True)
-        except ValueError as err:
-            raise ValueError(f"{err}; {accepted}") from None
-        return None if window is None else (window,)
-
-    def _learning_iteration(self) -> int:
-        """The learning iteration the env is in, counted in policy steps (set on resume)."""
-        return self.common_step_counter // self.steps_per_iteration
-
-    def activate_spawn_curriculum(self) -> None:
-        """Training only (train.py): resets draw from the stand-up demos until the curriculum's end, and the
-        spawn's joint deviation grows over `spawn.joint_deviation_curriculum`, and `spawn.rise_practice` cuts a
-        share of the episodes short over its window; every env is reset now so that the first episodes follow
-        them too. Does nothing when none is configured."""
-        if (self.standup_demos is not None or self.joint_deviation_curriculum is not None
-                or self.rise_practice_window is not None):
-            self.spawn_curriculum_active = True
-            self.reset()
-
-    def joint_deviation_scale(self) -> float:
-        """Factor on Table 3's spawn joint deviation: 1 unless training follows a joint-deviation curriculum."""
-        if not self.spawn_curriculum_active or self.joint_deviation_curriculum is None:
-            return 1.0
-        return ramps_progress(self._learning_iteration(), self.joint_deviation_curriculum)
-
-    def spawn_curriculum_progress(self) -> float | None:
-        """How far back into the demos resets reach now (0..1), 1 from the curriculum's end on; None when the
-        curriculum is off."""
-        if not self.spawn_curriculum_active:
-            return None
-        return curriculum_progress(self._learning_iteration(), *self.standup_curriculum)
-
-    @staticmethod
-    def _scope_is_narrowed(ecfg: dict) -> bool:
-        """Whether terminations or rewards need world and self contacts apart: only then does the model carry
-        the self-contact sensors (13 sensors cost ~3% of env.step)."""
-        tcfg = ecfg["terminations"]
-        return (set(tcfg["collision_parts"]) != set(C.COLLISION_PARTS) or not tcfg["self_collision"]
-                or float(ecfg["rewards"]["weights"]["part_contact"]) != 0.0)
-
-    def _setup_collision_scope(self, tcfg: dict) -> None:
-        """Which robot parts end an episode by touching the world, and whether self-collision does."""
-        parts = list(tcfg["collision_parts"])
-        unknown = sorted(set(parts) - set(C.COLLISION_PARTS))
-        if unknown:
-            raise ValueError(f"terminations.collision_parts: unknown parts {unknown}; "
-                             f"accepted: {sorted(C.COLLISION_PARTS)}")
-        bodies = {b for part in parts for b in C.COLLISION_PARTS[part]}
-        # (13,) masks over COLLISION_BODIES: parts whose world contact terminates, and the others
-        self.terminating_parts = np.array([b in bodies for b in C.COLLISION_BODIES])
-        self.self_collision_terminates = bool(tcfg["self_collision"])
 
     @staticmethod
     def _leg_pose(joints: dict, key: str) -> np.ndarray:
@@ -428,6 +252,42 @@ class LocoManipEnv(VecEnv):
         self.geom_friction = b.expand("geom_friction")
         self.body_mass = b.expand("body_mass")
 
+    # ------------------------------------------------------------------ curricula (envs/curriculum.py)
+    def set_learning_iteration(self, iteration: int, logged_success: dict[int, float | None] | None = None) -> None:
+        """Continue the curricula from a learning iteration (on resume). A gated schedule
+        (schedule.ramp_start_success) replays the run's logged success {iteration: Metrics/success_rate}."""
+        self.curricula.set_learning_iteration(iteration, logged_success)
+
+    def activate_spawn_curriculum(self) -> None:
+        """Training only (train.py): resets draw from the stand-up demos until the curriculum's end, and the
+        spawn's joint deviation grows over `spawn.joint_deviation_curriculum`, and `spawn.rise_practice` cuts a
+        share of the episodes short over its window; every env is reset now so that the first episodes follow
+        them too. Does nothing when none is configured."""
+        if self.curricula.activate():
+            self.reset()
+
+    # What the curricula decide now, kept on the env for its callers (tests, benchmarks); see Curricula.
+    def spawn_curriculum_progress(self) -> float | None:
+        return self.curricula.spawn_curriculum_progress()
+
+    def joint_deviation_scale(self) -> float:
+        return self.curricula.joint_deviation_scale()
+
+    def rise_practice_share_now(self) -> float:
+        return self.curricula.rise_practice_share_now()
+
+    @property
+    def reward_schedule(self) -> RewardSchedule:
+        return self.curricula.rewards.schedule
+
+    @property
+    def standup_demos(self) -> StandUpDemos | None:
+        return self.curricula.standup_demos
+
+    @property
+    def common_step_counter(self) -> int:
+        return self.curricula.common_step_counter
+
     # ------------------------------------------------------------------ VecEnv API
     @property
     def unwrapped(self) -> "LocoManipEnv":
@@ -453,9 +313,7 @@ class LocoManipEnv(VecEnv):
         """
         start = time.perf_counter()
         actions = self._validate_actions(actions)
-        self.common_step_counter += 1
-        if self.common_step_counter % self.steps_per_iteration == 0:
-            self._apply_schedule()
+        self.curricula.count_step()
         xp = self.xp
         self.prev_actions[:] = self.actions
         self.actions[:] = xp.clip(actions, -self.action_clip, self.action_clip)
@@ -475,9 +333,7 @@ class LocoManipEnv(VecEnv):
                                             self.qvel[:, self.act_dadr], self.motor)
                 self._physics(1, failed)
 
-        # MuJoCo's auto-reset is disabled (scene.py), so a diverged sim keeps its bad state until we reset it.
-        unstable = (failed | ~xp.all(xp.isfinite(self.qpos), axis=1)
-                    | ~xp.all(xp.abs(self.qvel) < self._MAX_ABS_QVEL, axis=1))
+        unstable = failed | diverged(self.qpos, self.qvel, xp)
         state = self._step_state()
         # Per-env task success of this step, before any reset: evaluate.py reads it at episode ends.
         self.step_success = self._task_success(state)
@@ -494,8 +350,7 @@ class LocoManipEnv(VecEnv):
         self.episode_length_buf += 1
         time_outs = self.episode_length_buf >= self.max_episode_length  # a torch tensor on the PPO device
         time_outs = time_outs.to(self.arrays.device) if self.arrays.torch else time_outs.cpu().numpy()
-        if self.rise_practice_window is not None:  # practice episodes end `stood_s` after they stood up
-            time_outs = time_outs | (self.practice_episode & (self.steps_since_stood >= self.rise_practice_steps))
+        time_outs = self.curricula.practice_time_outs(time_outs, self.practice_episode, self.steps_since_stood)
         terminated = state["terminated"] | unstable
         dones = terminated | time_outs
         log = self._step_log(state, unstable)
@@ -510,16 +365,7 @@ class LocoManipEnv(VecEnv):
         frames = None if resets else (state["base_pos"], state["base_mat"])
         self._obs = self._compute_observations(frames)
         log["Perf/env_step_ms"] = 1e3 * (time.perf_counter() - start)
-        if self.schedule["enabled"]:
-            log["Metrics/reward_schedule_scale"] = self.schedule_scale
-            self._end_schedule_step(log)
-        if self.spawn_curriculum_active:
-            if self.standup_demos is not None:
-                log["Metrics/spawn_curriculum_progress"] = self.spawn_curriculum_progress()
-            if self.joint_deviation_curriculum is not None:
-                log["Metrics/spawn_joint_deviation_scale"] = self.joint_deviation_scale()
-            if self.rise_practice_window is not None:
-                log["Metrics/rise_practice_share"] = self.rise_practice_share_now()
+        self.curricula.log_step(log)
         extras = {"time_outs": self.arrays.to_torch(time_outs & ~terminated, self.device, torch.bool), "log": log}
         return (self._obs, self.arrays.to_torch(rewards, self.device),
                 self.arrays.to_torch(dones, self.device, torch.long), extras)
@@ -584,15 +430,10 @@ class LocoManipEnv(VecEnv):
         return state
 
     def _terminations(self, state: dict) -> dict:
-        tcfg, xp = self.env_cfg["terminations"], self.xp
-        terms = {"base_low": state["base_height"] < float(tcfg["base_height_min"])}
-        if tcfg["collision"] and self.self_contact_sensor_adr is None:  # the paper's scope: any contact
-            terms["collision"] = xp.any(state["robot_contacts"], axis=1)
-        elif tcfg["collision"]:
-            collided = xp.any(state["world_contacts"] & self.terminating_parts, axis=1)
-            if self.self_collision_terminates:
-                collided |= xp.any(state["self_contacts"], axis=1)
-            terms["collision"] = collided
+        """The robot's terminations (envs/terminations.py), then the task's."""
+        narrowed = self.self_contact_sensor_adr is not None  # else the paper's scope: any contact
+        terms = robot_terminations(state, self.env_cfg["terminations"], self.xp,
+                                   self.terminating_parts if narrowed else None, self.self_collision_terminates)
         terms.update(self._task_terminations(state))
         return terms
 
@@ -677,8 +518,8 @@ class LocoManipEnv(VecEnv):
         self.sim.reset(ids)
         self.has_stood[ids] = False
         self.steps_since_stood[ids] = 0
-        share = self.rise_practice_share_now()
-        self.practice_episode[ids] = self.arrays.asarray(self.rng.random(n) < share) if share > 0.0 else False
+        practice = self.curricula.draw_practice_episodes(self.rng, n)
+        self.practice_episode[ids] = False if practice is None else self.arrays.asarray(practice)
         # Model fields: global friction, added base mass; the task adds its own.
         self.geom_friction[ids, :, 0] = put(uniform_mean_range(self.rng, rand["friction"], n)[:, None])
         self.body_mass[ids, self.base_id] = put(self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n))
@@ -715,9 +556,9 @@ class LocoManipEnv(VecEnv):
         # Lower the robot until its lowest wheel is `clearance` above the floor.
         lowest = xp.min(self.xpos[ids][:, self.wheel_ids, 2], axis=1) - C.WHEEL_RADIUS
         self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
-        if (self.spawn_curriculum_active and self.standup_demos is not None
-                and self._learning_iteration() < self.standup_curriculum[1]):
-            self._spawn_from_demos(ids, self.spawn_curriculum_progress())
+        demo_progress = self.curricula.demo_spawn_progress()
+        if demo_progress is not None:  # training's reverse curriculum: the robot from a stand-up demo
+            self._spawn_from_demos(ids, demo_progress)
         self.sim.forward(ids)
 
         self.actions[ids] = 0.0
@@ -729,7 +570,8 @@ class LocoManipEnv(VecEnv):
     def _spawn_from_demos(self, ids, progress: float, exact: bool = False) -> None:
         """Put the robot of envs `ids` into states of the stand-up demos (its scene was reset as usual)."""
         put, host_ids = self.arrays.asarray, to_numpy(ids)
-        qpos, qvel = self.standup_demos.sample(self.rng, host_ids.shape[0], progress, exact, self.standup_frontier)
+        qpos, qvel = self.standup_demos.sample(self.rng, host_ids.shape[0], progress, exact,
+                                               self.curricula.standup_frontier)
         self.qpos[ids, self.base_qadr: self.base_qadr + 7] = put(qpos[:, :7])
         self.qpos[ids[:, None], self.act_qadr] = put(qpos[:, 7:])
         self.qvel[ids, self.base_dadr: self.base_dadr + 6] = put(qvel[:, :6])
@@ -738,7 +580,6 @@ class LocoManipEnv(VecEnv):
 
     _SPAWN_REDRAWS = 10
     _SPAWN_CHECK_HEIGHT = 10.0  # m, base height of the self-collision check: clear of floor, walls and tables
-    _MAX_ABS_QVEL = 1.0e3  # rad/s or m/s: far beyond anything physical here; larger means divergence
 
     def _sample_joint_positions(self, spawn_pose: np.ndarray) -> np.ndarray:
         """(n, 16) spawn poses plus Table 3's deviation, clipped to the joint ranges."""
