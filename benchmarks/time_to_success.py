@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 from curiosity_rl.ablate import parse_int_list
-from curiosity_rl.csv_logging import read_metrics
+from curiosity_rl.csv_logging import metrics_file, read_metrics
 
 SMOOTH = 10  # trailing-mean window of the success rate, as in curiosity_rl.report
 LEVELS = (0.5, 0.9)
@@ -70,7 +70,8 @@ def trailing_mean(values: list[float], k: int = SMOOTH) -> list[float]:
 
 def milestones(metrics: Path) -> dict:
     """Iterations logged, seconds per iteration, and (iteration, minutes) of each level's first reach."""
-    rows = read_metrics(metrics) if metrics.exists() else []
+    found = metrics_file(metrics.parent)  # plain, or archived as metrics.csv.xz
+    rows = read_metrics(found) if found is not None else []
     result = {"iterations": len(rows), "s_per_it": float("nan"), "wall_min": float("nan")}
     if not rows:
         return result | {level: None for level in LEVELS}

@@ -11,7 +11,9 @@ import contextlib
 import csv
 import datetime
 import io
+import lzma
 import os
+import shutil
 import time
 from pathlib import Path
 
@@ -20,6 +22,7 @@ from rsl_rl.utils.logger import Logger
 
 FIXED_COLUMNS = ("iteration", "env_steps", "wall_s")
 METRICS_FILE = "metrics.csv"
+METRICS_ARCHIVE = "metrics.csv.xz"  # an archived run's metrics, compressed losslessly (compress_metrics)
 
 
 class CsvLogWriter(LogWriter):
@@ -93,16 +96,82 @@ class CsvLogWriter(LogWriter):
         return float(rows[-1]["wall_s"]) if rows else 0.0
 
 
+def _resolved(path: str | Path) -> Path:
+    """`path`, or for a `metrics.csv` that is absent its archived `metrics.csv.xz` where that exists."""
+    path = Path(path)
+    if not path.exists() and path.name == METRICS_FILE and (path.parent / METRICS_ARCHIVE).exists():
+        return path.parent / METRICS_ARCHIVE
+    return path
+
+
+def metrics_file(run_dir: str | Path) -> Path | None:
+    """A run's metrics: `metrics.csv` while it trains, `metrics.csv.xz` once archived; None if neither."""
+    path = _resolved(Path(run_dir) / METRICS_FILE)
+    return path if path.exists() else None
+
+
+def find_metrics(root: str | Path) -> list[Path]:
+    """Every run directory under `root` (itself included) holding metrics, plain or archived, sorted."""
+    root = Path(root)
+    found = {p.parent for name in (METRICS_FILE, METRICS_ARCHIVE) for p in root.rglob(name)}
+    return sorted(found)
+
+
 def read_metrics(path: str | Path) -> list[dict]:
-    """Rows of a metrics.csv as dicts of strings."""
-    with Path(path).open(newline="") as f:
+    """Rows of a metrics.csv (or of its lossless archive metrics.csv.xz) as dicts of strings."""
+    path = _resolved(path)
+    opener = lzma.open if path.suffix == ".xz" else open
+    with opener(path, "rt", newline="") as f:
         return list(csv.DictReader(f))
+
+
+def compress_metrics(run_dir: str | Path) -> Path:
+    """Replace a run's metrics.csv by metrics.csv.xz (lossless; the archive's form); returns the archive."""
+    run_dir = Path(run_dir)
+    source, target = run_dir / METRICS_FILE, run_dir / METRICS_ARCHIVE
+    tmp = target.with_name(target.name + ".tmp")
+    with source.open("rb") as f, lzma.open(tmp, "wb", preset=9 | lzma.PRESET_EXTREME) as out:
+        shutil.copyfileobj(f, out)
+    os.replace(tmp, target)
+    source.unlink()
+    return target
+
+
+def inflate_metrics(run_dir: str | Path) -> Path:
+    """Give an archived run a plain metrics.csv again (train.py appends to it on --resume)."""
+    run_dir = Path(run_dir)
+    source, target = run_dir / METRICS_ARCHIVE, run_dir / METRICS_FILE
+    if target.exists() or not source.exists():
+        return target
+    tmp = target.with_name(target.name + ".tmp")
+    with lzma.open(source, "rb") as f, tmp.open("wb") as out:
+        shutil.copyfileobj(f, out)
+    os.replace(tmp, target)
+    source.unlink()
+    return target
+
+
+def copy_metrics_upto(source_run: str | Path, target_run: str | Path, iteration: int) -> bool:
+    """Write target_run/metrics.csv with the source run's rows (plain or archived) up to `iteration`, under
+    the source's header; False if the source has no metrics."""
+    source = metrics_file(source_run)
+    if source is None:
+        return False
+    opener = lzma.open if source.suffix == ".xz" else open
+    with opener(source, "rt", newline="") as f:
+        reader = csv.DictReader(f)
+        columns = list(reader.fieldnames or FIXED_COLUMNS)
+        rows = [r for r in reader if int(float(r["iteration"])) <= iteration]
+    writer = CsvLogWriter(str(target_run))
+    writer.columns = columns
+    writer._replace_rows(rows)
+    return True
 
 
 def logged_column(path: str | Path, column: str) -> dict[int, float | None]:
     """{iteration: value} of one metrics.csv column; None where the row has no value (nothing logged then).
     An absent file gives {}."""
-    if not Path(path).exists():
+    if not _resolved(path).exists():
         return {}
     return {int(float(row["iteration"])): (float(row[column]) if row.get(column) not in (None, "") else None)
             for row in read_metrics(path)}

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from curiosity_rl.csv_logging import METRICS_FILE, read_metrics
+from curiosity_rl.csv_logging import METRICS_ARCHIVE, METRICS_FILE, metrics_file, read_metrics
 from curiosity_rl.envs.registry import task_reward_columns
 
 # A run's task reward: the first of the registered tasks' task-group reward terms its metrics hold.
@@ -30,9 +30,9 @@ PANELS = (
 
 def load_curve(run_dir: Path, columns: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
     """(iterations, values) of the first column present in a run's metrics; empty cells are NaN."""
-    path = Path(run_dir) / METRICS_FILE
-    if not path.is_file():
-        raise FileNotFoundError(f"no {METRICS_FILE} in {run_dir}")
+    path = metrics_file(run_dir)
+    if path is None:
+        raise FileNotFoundError(f"no {METRICS_FILE} (or its archive {METRICS_ARCHIVE}) in {run_dir}")
     rows = read_metrics(path)
     column = next((c for c in columns if rows and c in rows[0]), None)
     iterations = np.array([int(float(r["iteration"])) for r in rows])

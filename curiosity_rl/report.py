@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from curiosity_rl.csv_logging import read_metrics
-from curiosity_rl.run_dir import CONFIG_FILE, METRICS_FILE
+from curiosity_rl.csv_logging import find_metrics, metrics_file, read_metrics
+from curiosity_rl.run_dir import CONFIG_FILE
 from curiosity_rl.envs.registry import REGISTRY, paper_result, task_reward_columns
 
 SUCCESS = "Metrics/success_rate"
@@ -71,8 +71,8 @@ def _column(rows: list[dict], key: str) -> np.ndarray:
 
 def load_run(run_dir: Path) -> Run | None:
     """A run directory's curves, or None when it has no metrics yet."""
-    metrics = run_dir / METRICS_FILE
-    rows = read_metrics(metrics) if metrics.exists() else []
+    metrics = metrics_file(run_dir)
+    rows = read_metrics(metrics) if metrics is not None else []
     if not rows:
         return None
     match = re.fullmatch(r"(.+)_seed(-?\d+)", run_dir.name)
@@ -98,7 +98,7 @@ def load_run(run_dir: Path) -> Run | None:
 def find_runs(root: Path) -> list[Run]:
     if not root.is_dir():
         raise FileNotFoundError(f"{root} is not a directory of runs")
-    runs = [run for path in sorted(root.rglob(METRICS_FILE)) if (run := load_run(path.parent)) is not None]
+    runs = [run for path in find_metrics(root) if (run := load_run(path)) is not None]
     if not runs:
         raise FileNotFoundError(f"no runs (metrics.csv) under {root}")
     return runs

@@ -202,14 +202,11 @@ def check_fork(checkpoint: str | Path, cfg: dict) -> tuple[int, dict]:
 def write_fork(run_dir: Path, checkpoint: str | Path, iteration: int, differences: list[str]) -> Path:
     """Start a forked run directory: the source run's metrics up to the checkpoint's iteration, the
     checkpoint itself (so that --resume works as in any run) and fork.yaml; returns the copied checkpoint."""
-    from curiosity_rl.csv_logging import CsvLogWriter  # imports rsl_rl: here, not at the module's import
+    from curiosity_rl.csv_logging import copy_metrics_upto
 
     checkpoint = Path(checkpoint)
     run_dir.mkdir(parents=True, exist_ok=True)
-    source_metrics = checkpoint.parent / METRICS_FILE
-    if source_metrics.is_file():
-        shutil.copyfile(source_metrics, run_dir / METRICS_FILE)
-        CsvLogWriter(str(run_dir)).truncate_after(iteration)  # the rows a resume from the checkpoint keeps
+    copy_metrics_upto(checkpoint.parent, run_dir, iteration)  # the rows a resume from the checkpoint keeps
     copied = checkpoint_path(run_dir, iteration)
     shutil.copyfile(checkpoint, copied)
     record = {"forked_from": _portable_path(checkpoint), "iteration": iteration,

@@ -20,7 +20,8 @@ import torch
 
 from curiosity_rl import run_dir as R
 from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError
-from curiosity_rl.csv_logging import METRICS_FILE, CsvLogWriter, ProgressLogger, check_rows_before, logged_column
+from curiosity_rl.csv_logging import (METRICS_FILE, CsvLogWriter, ProgressLogger, check_rows_before, inflate_metrics,
+                                      logged_column)
 from curiosity_rl.distributed import apply_to_config, current_rank, rank_device
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.registry import load_config
@@ -112,6 +113,8 @@ def train(args: argparse.Namespace) -> Path:
                                        seed=int(cfg["env"]["seed"]), start_iteration=start_at,
                                        fork_source=Path(args.fork_from).parent if fork is not None else None)
     if rank.writes:
+        if args.resume:
+            inflate_metrics(run_dir)  # an archived run (metrics.csv.xz) appends to a plain file again
         R.write_config(run_dir, cfg)
         if recorder is not None:
             recorder.write_initial()
