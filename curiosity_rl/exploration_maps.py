@@ -90,9 +90,20 @@ def mean_success(rows: list[dict], lo: int, hi: int, column: str = "Metrics/succ
 
 
 # ---------------------------------------------------------------------------------------------- visitation
+# Share of a range's width beyond each end that still counts in its edge bin: a closed door reads -4e-5 rad
+# against a range from 0, and would otherwise fall outside every map.
+EDGE_SLOP = 0.01
+
+
+def _widened(lim: tuple[float, float]) -> tuple[float, float]:
+    slop = (lim[1] - lim[0]) * EDGE_SLOP
+    return lim[0] - slop, lim[1] + slop
+
+
 def in_range(x: np.ndarray, y: np.ndarray, xlim: tuple[float, float], ylim: tuple[float, float]) -> np.ndarray:
-    """(N,) bool: the sample lies in [xlim] x [ylim] (NaN never does)."""
-    return (x >= xlim[0]) & (x <= xlim[1]) & (y >= ylim[0]) & (y <= ylim[1])
+    """(N,) bool: the sample lies in [xlim] x [ylim], widened by EDGE_SLOP at each end (NaN never does)."""
+    (x0, x1), (y0, y1) = _widened(xlim), _widened(ylim)
+    return (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
 
 
 def histogram(x: np.ndarray, y: np.ndarray, xlim: tuple[float, float], ylim: tuple[float, float],
@@ -106,7 +117,7 @@ def histogram(x: np.ndarray, y: np.ndarray, xlim: tuple[float, float], ylim: tup
         outside the ranges (not counted in any bin); 0.0 for no samples.
     """
     inside = in_range(x, y, xlim, ylim)
-    counts, _, _ = np.histogram2d(y[inside], x[inside], bins=bins, range=[ylim, xlim])
+    counts, _, _ = np.histogram2d(np.clip(y[inside], *ylim), np.clip(x[inside], *xlim), bins=bins, range=[ylim, xlim])
     return counts, (1.0 - inside.mean()) if len(x) else 0.0
 
 
@@ -137,8 +148,8 @@ def coverage_curve(x: np.ndarray, y: np.ndarray, xlim: tuple[float, float], ylim
 
 
 def _cell(v: np.ndarray, lim: tuple[float, float], grid: int) -> np.ndarray:
-    """Cell index 0..grid-1 of in-range values (the upper end belongs to the last cell)."""
-    return np.minimum(((v - lim[0]) / (lim[1] - lim[0]) * grid).astype(np.int64), grid - 1)
+    """Cell index 0..grid-1 of in-range values (the slop beyond each end belongs to the edge cells)."""
+    return np.clip(((v - lim[0]) / (lim[1] - lim[0]) * grid).astype(np.int64), 0, grid - 1)
 
 
 # ---------------------------------------------------------------------------------------------- novelty

@@ -38,7 +38,7 @@ import numpy as np
 import torch
 
 from curiosity_rl import exploration_maps as maps
-from curiosity_rl.csv_logging import METRICS_FILE, read_metrics
+from curiosity_rl.csv_logging import metrics_file, read_metrics
 from curiosity_rl.exploration import ExplorationError, Snapshots, load, unpack_rnd
 
 DEFAULT_STAGES = 4
@@ -79,8 +79,8 @@ def load_run(path: str | Path) -> Run:
     snapshots = load(path)
     if len(snapshots.iterations) == 0:
         raise ExplorationError(f"{path}: its exploration file holds no snapshots yet")
-    metrics = path / METRICS_FILE
-    return Run(path, snapshots, read_metrics(metrics) if metrics.is_file() else [])
+    metrics = metrics_file(path)  # metrics.csv, or metrics.csv.xz in an archive
+    return Run(path, snapshots, read_metrics(metrics) if metrics is not None else [])
 
 
 def checkpoint_rnd(run: Run, iteration: int):

@@ -37,6 +37,16 @@ def test_histogram_counts_and_outside_share():
     assert maps.histogram(np.zeros(0), np.zeros(0), (0, 1), (0, 1), 2)[1] == 0.0
 
 
+def test_edge_slop_counts_a_closed_door_in_the_edge_bin():
+    # a closed door reads -4e-5 rad against a range from 0; 1% of the width beyond an end is the edge bin's
+    x, y = np.array([-4e-5, -0.05, 2.4 + 0.02]), np.array([0.4, 0.4, 0.4])
+    counts, outside = maps.histogram(x, y, (0.0, 2.4), (0.0, 0.8), bins=4)
+    assert counts[:, 0].sum() == 1 and counts[:, -1].sum() == 1
+    assert outside == pytest.approx(1 / 3)
+    cover = maps.coverage_curve(x[None, :1], y[None, :1], (0.0, 2.4), (0.0, 0.8), grid=2)
+    assert cover[-1] == pytest.approx(0.25)
+
+
 def test_outside_text():
     assert maps.outside_text(0.03) == "3% outside"
     assert maps.outside_text(0.004) == "0.4% outside"
