@@ -1,0 +1,58 @@
+"""The repository's own checks: the tracked tree's budget (tools/tree_size.py) and the paths docs name
+(tools/doc_paths.py)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tools"))
+
+import doc_paths  # noqa: E402
+import tree_size  # noqa: E402
+
+
+def _repo(tmp_path, files: dict[str, int]) -> Path:
+    subprocess.run(["git", "init", "-q", str(tmp_path)], check=True)
+    for name, size in files.items():
+        path = tmp_path / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(b"x" * size)
+    subprocess.run(["git", "-C", str(tmp_path), "add", "."], check=True)
+    (tmp_path / "untracked.bin").write_bytes(b"x" * 5_000_000)  # not tracked: not counted
+    return tmp_path
+
+
+class TestTreeSize:
+    def test_sums_tracked_files_only(self, tmp_path):
+        repo = _repo(tmp_path, {"a/b/c.bin": 300_000, "d.txt": 1000})
+        assert sum(tree_size.tracked_sizes(repo).values()) == 301_000
+        assert tree_size.largest_folders(tree_size.tracked_sizes(repo))[0] == ("a/b", 300_000)
+
+    def test_fails_above_the_budget_and_says_by_how_much(self, tmp_path, capsys):
+        repo = _repo(tmp_path, {"big.bin": 2 * 1024 * 1024})
+        assert tree_size.main(["--repo", str(repo), "--budget-mib", "3"]) == 0
+        assert tree_size.main(["--repo", str(repo), "--budget-mib", "1.5"]) == 1
+        captured = capsys.readouterr()
+        assert "tracked tree: 2.00 MiB" in captured.out and "0.50 MiB over its budget" in captured.err
+
+    def test_this_repository_is_within_its_budget(self):
+        assert tree_size.main(["--budget-mib", "60"]) == 0
+
+
+class TestDocPaths:
+    def test_missing_paths_and_links_are_found_and_outputs_are_not(self, tmp_path, monkeypatch):
+        monkeypatch.setattr(doc_paths, "ROOT", tmp_path)
+        (tmp_path / "docs").mkdir()
+        (tmp_path / "docs" / "there.png").write_bytes(b"")
+        (tmp_path / "tools").mkdir()
+        (tmp_path / "tools" / "frame_strip.py").write_text("")
+        doc = tmp_path / "docs" / "a.md"
+        doc.write_text("see `docs/there.png` and docs/gone.csv, ![x](there.png), [y](nope.md);\n"
+                       "`play --video docs/new.mp4` then `tools/frame_strip.py docs/new.mp4`;\n"
+                       "`docs/{there,lost}.png`\n")
+        assert doc_paths.missing_paths(doc) == [(1, "docs/gone.csv"), (3, "docs/lost.png"), (1, "nope.md")]
+
+    def test_every_path_the_docs_name_exists(self, capsys):
+        assert doc_paths.main() == 0, capsys.readouterr().out
