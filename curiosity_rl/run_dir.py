@@ -73,6 +73,8 @@ def latest_checkpoint(run_dir: str | Path) -> Path | None:
 
 # Settings that say how long and on what a run executes, not what it learns: a resumed run may change them
 # (a longer budget, another thread count under the ablation launcher, another device).
+FINISHED_MARKER = "FINISHED"  # grid_archive: a finished run restored without its checkpoint
+
 EXECUTION_KEYS = (("run", "max_iterations"), ("run", "torch_threads"), ("run", "device"), ("env", "sim", "nthread"),
                   ("run", "exploration"))  # logging only: never changes what is learned
 
@@ -130,6 +132,10 @@ def check_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
         return None
     if not saved_path.exists():
         raise FileNotFoundError(f"--resume: no run to resume in {run_dir} (no {CONFIG_FILE})")
+    if checkpoint is None and (run_dir / FINISHED_MARKER).exists():
+        raise ConfigError(f"--resume: {run_dir} finished and was restored from a grid archive that kept no checkpoint "
+                          f"of it ({FINISHED_MARKER}); there is nothing to continue from: train it again under "
+                          f"another --run-dir to go further")
     saved = yaml.safe_load(saved_path.read_text())
     dropped = drop_moved_keys(saved, cfg, str(saved_path))
     if dropped:
@@ -238,11 +244,17 @@ def write_config(run_dir: Path, cfg: dict) -> None:
 
 def runner_cfg(cfg: dict) -> dict:
     """rsl_rl's OnPolicyRunner dict of a run: the `train` section plus obs_groups, rnd_cfg and the CSV
-    logger (a deep copy, since rsl_rl edits the dicts it is given)."""
+    logger (a deep copy, since rsl_rl edits the dicts it is given). Our own `train.critic_obs` becomes
+    obs_groups["critic"] (a config without the key: the privileged critic group, as before the key existed).
+
+    Raises:
+        ValueError: an unknown train.critic_obs or rnd.state, naming the accepted values.
+    """
     from curiosity_rl.rnd import obs_groups_for, rnd_cfg_from_yaml
 
     train = copy.deepcopy(cfg["train"])
-    train["obs_groups"] = obs_groups_for(cfg["rnd"])
+    critic_obs = train.pop("critic_obs", "critic")
+    train["obs_groups"] = obs_groups_for(cfg["rnd"], critic_obs)
     rnd_cfg = rnd_cfg_from_yaml(cfg["rnd"])
     if rnd_cfg is not None:
         train["algorithm"]["rnd_cfg"] = rnd_cfg

@@ -1,0 +1,110 @@
+"""The grid archive (curiosity_rl/grid_archive.py): a grid saved compactly, restored on a "fresh clone",
+continued from there."""
+
+from __future__ import annotations
+
+import pytest
+
+from curiosity_rl import grid_archive as G
+from curiosity_rl import train as T
+from curiosity_rl.csv_logging import CsvLogWriter, read_metrics
+from tests.test_train import TINY
+
+ONE_THREAD = ["--set", "run.torch_threads=1", "--set", "env.sim.nthread=1"]
+
+
+def _train(root, *args):
+    return T.main(["--run-dir", str(root), *TINY, *ONE_THREAD, "--task", "push_door",
+                   "--set", "run.exploration.every=1", "--set", "run.exploration.samples=4", *args])
+
+
+def _iterations(run):
+    return [int(r["iteration"]) for r in read_metrics(run / "metrics.csv")]
+
+
+@pytest.fixture(scope="module")
+def grid(tmp_path_factory):
+    """Two finished sparse seeds and one curiosity run stopped after 2 of 4 iterations (its model_1 kept)."""
+    root = tmp_path_factory.mktemp("grid") / "runs"
+    for seed in ("1", "2"):
+        assert _train(root, "--reward", "sparse", "--seed", seed, "--max-iterations", "2") == 0
+    assert _train(root, "--seed", "1", "--max-iterations", "4") == 0
+    stopped = root / "push_door" / "curiosity_cw100_seed1"
+    for name in ("model_2.pt", "model_3.pt", "policy.onnx", "policy.onnx.data"):
+        (stopped / name).unlink()
+    CsvLogWriter(str(stopped)).truncate_after(1)
+    return root
+
+
+class TestSave:
+    def test_compact_layout_and_which_checkpoints_stay(self, grid, tmp_path):
+        archive = tmp_path / "archive"
+        lines = G.save(grid, archive)
+        assert len(lines) == 3
+        sparse1, sparse2 = (archive / "push_door" / f"sparse_seed{s}" for s in (1, 2))
+        stopped = archive / "push_door" / "curiosity_cw100_seed1"
+        for run in (sparse1, sparse2, stopped):
+            assert {p.name for p in run.iterdir()} >= {"config.yaml", "metrics.csv.xz", "exploration.npz", "archive.yaml"}
+            assert not (run / "metrics.csv").exists()
+        # the unfinished run keeps its last checkpoint; of the finished sparse seeds only the best keeps one
+        assert [p.name for p in stopped.glob("model_*.pt")] == ["model_1.pt"]
+        assert len(list(sparse1.glob("model_*.pt"))) + len(list(sparse2.glob("model_*.pt"))) == 1
+        progress = (archive / "progress.md").read_text()
+        assert "push_door/curiosity_cw100_seed1 | 2 / 4 (unfinished)" in progress and "| 1 / 1 |" in progress
+        assert read_metrics(stopped / "metrics.csv.xz") == read_metrics(grid / "push_door" / "curiosity_cw100_seed1" / "metrics.csv")
+
+    def test_refusals(self, grid, tmp_path):
+        (tmp_path / "file").write_text("")
+        with pytest.raises(G.ArchiveError, match="is a file"):
+            G.save(grid, tmp_path / "file")
+        with pytest.raises(G.ArchiveError, match="not a directory of runs"):
+            G.save(tmp_path / "nothing", tmp_path / "archive")
+        assert G.main(["restore", "--runs", str(tmp_path / "r"), "--archive", str(tmp_path / "none")]) == 2
+
+
+class TestRestore:
+    def test_a_fresh_clone_gets_every_run_back_and_continues_the_unfinished_one(self, grid, tmp_path, capsys):
+        archive = tmp_path / "archive"
+        G.save(grid, archive)
+        fresh = tmp_path / "fresh"
+        assert len(G.restore(archive, fresh)) == 3
+        stopped = fresh / "push_door" / "curiosity_cw100_seed1"
+        assert _iterations(stopped) == [0, 1]
+        before = read_metrics(stopped / "metrics.csv")
+        assert _train(fresh, "--seed", "1", "--max-iterations", "4", "--resume") == 0
+        after = read_metrics(stopped / "metrics.csv")
+        assert [int(r["iteration"]) for r in after] == [0, 1, 2, 3] and after[:2] == before
+        # a finished run without its checkpoint is marked, and train will not start it again from scratch
+        bare = [run for run in (fresh / "push_door").glob("sparse_seed*") if not list(run.glob("model_*.pt"))]
+        assert len(bare) == 1 and (bare[0] / G.FINISHED_MARKER).exists()
+        seed = bare[0].name.rsplit("seed", 1)[1]
+        assert _train(fresh, "--reward", "sparse", "--seed", seed, "--max-iterations", "2", "--resume") == 2
+        assert "kept no checkpoint" in capsys.readouterr().err
+
+    def test_a_run_further_along_here_is_left_alone(self, grid, tmp_path):
+        archive = tmp_path / "archive"
+        G.save(grid, archive)
+        here = tmp_path / "here"
+        G.restore(archive, here)
+        run = here / "push_door" / "curiosity_cw100_seed1"
+        assert _train(here, "--seed", "1", "--max-iterations", "3", "--resume") == 0
+        rows = (run / "metrics.csv").read_bytes()
+        lines = G.restore(archive, here)
+        assert not any("curiosity_cw100_seed1" in line for line in lines)
+        assert (run / "metrics.csv").read_bytes() == rows
+        # and saving it again moves the archive on, keeping only its newest checkpoint
+        G.save(here, archive)
+        archived = archive / "push_door" / "curiosity_cw100_seed1"
+        assert len(read_metrics(archived / "metrics.csv.xz")) == 3
+        assert [p.name for p in archived.glob("model_*.pt")] == ["model_2.pt"]
+
+
+def test_archive_record_has_threads_and_progress(grid, tmp_path):
+    import yaml
+
+    G.save(grid, tmp_path / "a")
+    record = yaml.safe_load((tmp_path / "a" / "push_door" / "curiosity_cw100_seed1" / "archive.yaml").read_text())
+    assert record["torch_threads"] == 1 and record["mujoco_threads"] == 1 and record["finished"] is False
+    with open(tmp_path / "a" / "progress.md") as f:
+        assert sum(1 for line in f if line.startswith("| push_door/")) == 3
+
