@@ -10,7 +10,9 @@ checkpoint; the same command continues the grid.
 
 Backends: `local` runs --workers processes at once, each with --threads torch and MuJoCo threads; `ray`
 submits each run as a Ray task needing --threads CPUs, to a local Ray or to the cluster at --address
-(--out must then be on a filesystem the workers share, and curiosity_rl installed on them).
+(--out must then be on a filesystem the workers share, and curiosity_rl installed on them); `slurm`
+submits each run as its own sbatch job (curiosity_rl/slurm.py; --detach submits and exits, the same command
+later collects).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from curiosity_rl import run_dir as R
+from curiosity_rl import slurm as S
 from curiosity_rl.csv_logging import read_metrics
 
 FINAL_WINDOW = 10  # iterations averaged into a run's final success rate (the status table, the report)
@@ -360,33 +363,44 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--workers", type=int, default=1, help="runs at once")
     parser.add_argument("--threads", type=int, default=None,
                         help="torch and MuJoCo threads per run (default: CPUs / workers)")
-    parser.add_argument("--backend", default="local", choices=("local", "ray"))
+    parser.add_argument("--backend", default="local", choices=("local", "ray", "slurm"))
     parser.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray)")
     parser.add_argument("--retries", type=int, default=1, help="retries of a failed run")
     parser.add_argument("--out", required=True, help="root of the grid's run directories")
+    S.add_arguments(parser)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.threads is None:
-        args.threads = max(1, (os.cpu_count() or 1) // args.workers)
     if args.address and args.backend != "ray":
         print("error: --address applies to --backend ray only", file=sys.stderr)
         return 2
     try:
+        slurm = S.check_args(args)  # before the --threads default: on SLURM it is --cpus-per-task
+        if args.threads is None:
+            args.threads = max(1, (os.cpu_count() or 1) // args.workers)
         grid = build_grid(args)
-        backend = (LocalBackend() if args.backend == "local"
+        backend = (LocalBackend() if args.backend == "local" else S.SlurmBackend(slurm, args.retries, grid) if slurm
                    else RayBackend(args.address, args.threads, num_cpus=args.workers * args.threads))
     except (AblationError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     out_dir = Path(args.out)
+    workers = len(grid) if slurm else args.workers  # SLURM: every run is submitted, the cluster paces them
     print(f"[ablate] {len(grid)} runs of {args.task} under {out_dir} on {args.backend} "
-          f"({args.workers} at once, {args.threads} threads each)", file=sys.stderr)
+          f"({'one job per run' if slurm else f'{workers} at once'}, {args.threads} threads each)", file=sys.stderr)
+    if slurm and slurm.detach:
+        S.submit_detached(grid, backend)
+        write_status(grid, out_dir)
+        return 0
     previous = signal.signal(signal.SIGTERM, R.raise_keyboard_interrupt)
     try:
-        schedule(grid, backend, args.workers, retries=args.retries)
+        schedule(grid, backend, workers, retries=args.retries, poll_s=slurm.poll_s if slurm else 1.0)
+    except S.SlurmError as err:  # sbatch refused a job: the jobs submitted so far are followed by a rerun
+        print(f"error: {err}", file=sys.stderr)
+        write_status(grid, out_dir)
+        return 2
     except KeyboardInterrupt:
         print("[ablate] interrupted: stopping the runs (each saves a checkpoint); rerun the command to continue",
               file=sys.stderr)
