@@ -29,14 +29,16 @@ from tensordict import TensorDict
 
 from curiosity_rl.config import check_task_sections
 from curiosity_rl.envs import constants as C
+from curiosity_rl.envs import spawn
 from curiosity_rl.envs.curriculum import Curricula
 from curiosity_rl.envs.exploration_spec import ExplorationSpec, numbered_spec
-from curiosity_rl.envs.math_utils import quat_mul, quat_to_mat, yaw_quat
+from curiosity_rl.envs.math_utils import quat_to_mat
 from curiosity_rl.envs.motor import MotorParams, configure_actuators, motor_torque
 from curiosity_rl.envs.observations import ROBOT_OBS_TERMS, Frames, ObsTerm, in_fov, noise_scale_vector
 from curiosity_rl.envs.ood import POSE_SWEEP, Sweep
 from curiosity_rl.envs.randomization import ROBOT_RANDOMIZATION, check_randomization, uniform_mean_range
 from curiosity_rl.envs.rewards import RewardManager, RewardSchedule, RewardTerm, reward_table
+from curiosity_rl.envs.robot_model import STEP_PATH_FIELDS, check_actuator_order, robot_model
 from curiosity_rl.envs.scene import build_model
 from curiosity_rl.envs.sim import make_simulation
 from curiosity_rl.envs.standup_demos import StandUpDemos
@@ -105,9 +107,7 @@ class LocoManipEnv(VecEnv):
         self._device_rng = torch.Generator(self.arrays.device).manual_seed(int(ecfg["seed"])) if on_gpu else None
         self._bind()
         self._task_setup()
-        self._to_arrays("act_qadr", "act_dadr", "default_joint_pos", "wheel_ids", "front_wheel_ids",
-                        "front_wheel_qadr", "shoulder_idx", "knee_idx", "cam_local_pos", "cam_local_mat",
-                        "collision_sensor_adr", "self_contact_sensor_adr", "terminating_parts")
+        self._to_arrays(*STEP_PATH_FIELDS, "default_joint_pos", "terminating_parts")
         self.motor = self.motor.to(self.arrays)
 
         obs_cfg = ecfg["observations"]
@@ -179,61 +179,18 @@ class LocoManipEnv(VecEnv):
         """The task's edits of its scene spec before compiling, from the config's `env.task` section."""
 
     def _setup_robot(self, control: dict) -> None:
-        m = self.model
         self.action_clip = float(control["action_clip"])
         self.leg_action_scale = float(control["leg_action_scale"])
         self.wheel_action_scale = float(control["wheel_action_scale"])
         self.motor = MotorParams.from_config(control, C.NUM_LEG_JOINTS, len(C.WHEEL_JOINTS))
-        # Actuator order must match ACTUATED_JOINTS: the motors are declared in that order in the MJCF.
-        act_joints = [m.joint(int(m.actuator_trnid[i, 0])).name for i in range(m.nu)]
-        if tuple(act_joints) != C.ACTUATED_JOINTS:
-            raise RuntimeError(f"actuator order {act_joints} differs from {C.ACTUATED_JOINTS}")
+        check_actuator_order(self.model)
         self.actuator_mode = control["actuator"]
-        configure_actuators(m, self.actuator_mode, self.motor, C.NUM_LEG_JOINTS)
-        self.act_qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
-        self.act_dadr = np.array([m.jnt_dofadr[m.joint(j).id] for j in C.ACTUATED_JOINTS])
-        self.act_range = np.array([m.jnt_range[m.joint(j).id] for j in C.ACTUATED_JOINTS])
-        self.act_limited = np.array([bool(m.jnt_limited[m.joint(j).id]) for j in C.ACTUATED_JOINTS])
-        self.default_joint_pos = self._leg_pose(control["default_joint_pos"], "control.default_joint_pos")
-        spawn = self.env_cfg["spawn"]
-        self.biped_fraction = float(spawn["biped_fraction"])
-        if not 0.0 <= self.biped_fraction <= 1.0:
-            raise ValueError(f"spawn.biped_fraction must lie in [0, 1], got {self.biped_fraction}")
-        self.quadruped_joint_pos = self._leg_pose(spawn["quadruped_joint_pos"], "spawn.quadruped_joint_pos")
-        self.biped_joint_pos = self._leg_pose(spawn["biped_joint_pos"], "spawn.biped_joint_pos")
-        self.base_qadr = m.jnt_qposadr[m.joint(C.BASE_FREE_JOINT).id]
-        self.base_dadr = m.jnt_dofadr[m.joint(C.BASE_FREE_JOINT).id]
-        self.base_id = m.body(C.BASE_BODY).id
-        self.base_mass = float(m.body_mass[self.base_id])
-        self.wheel_ids = np.array([m.body(b).id for b in C.WHEEL_BODIES])
-        self.front_wheel_ids = np.array([m.body(b).id for b in C.FRONT_WHEEL_BODIES])
-        self.front_wheel_qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in C.FRONT_WHEEL_JOINTS])
-        self.shoulder_idx = np.array([C.ACTUATED_JOINTS.index(f"{leg}_HAA") for leg in C.LEGS])
-        self.knee_idx = np.array([C.ACTUATED_JOINTS.index(f"{leg}_KFE") for leg in C.LEGS])
-        cam = m.site(C.CAMERA_SITE)
-        if int(cam.bodyid[0]) != self.base_id:
-            raise RuntimeError("the camera site must be on the base")
-        self.cam_local_pos = np.array(cam.pos)
-        cam_local_mat = np.zeros(9)
-        mujoco.mju_quat2Mat(cam_local_mat, np.array(cam.quat))
-        self.cam_local_mat = cam_local_mat.reshape(3, 3)
-        sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
-        self.collision_sensor_adr = np.array([sensor_adr[C.contact_sensor(b)] for b in C.COLLISION_BODIES])
+        configure_actuators(self.model, self.actuator_mode, self.motor, C.NUM_LEG_JOINTS)
+        self.leg_poses = spawn.leg_poses(control, self.env_cfg["spawn"])  # default and spawn poses (envs/spawn.py)
+        self.robot = robot_model(self.model)  # the model's indices, host arrays (envs/robot_model.py)
+        # Every field of both is also an env attribute of its name: env.default_joint_pos, env.base_qadr, ...
+        vars(self).update(**vars(self.leg_poses), **self.robot.env_attributes())
         self.terminating_parts, self.self_collision_terminates = collision_scope(self.env_cfg["terminations"])
-        # The model carries the self-contact sensors exactly when the scope needs them (compile_model).
-        self.self_contact_sensor_adr = (np.array([sensor_adr[C.self_contact_sensor(b)] for b in C.COLLISION_BODIES])
-                                        if C.self_contact_sensor(C.BASE_BODY) in sensor_adr else None)
-        self._sensor_adr = sensor_adr
-
-    @staticmethod
-    def _leg_pose(joints: dict, key: str) -> np.ndarray:
-        """(16,) joint positions from a YAML map of all 12 leg joints (wheels at 0)."""
-        missing = sorted(set(C.LEG_JOINTS) - set(joints))
-        extra = sorted(set(joints) - set(C.LEG_JOINTS))
-        if missing or extra:
-            raise ValueError(f"{key}: missing joints {missing}, unknown joints {extra}; "
-                             f"expected exactly {list(C.LEG_JOINTS)}")
-        return np.array([float(joints[j]) for j in C.LEG_JOINTS] + [0.0] * 4)
 
     def _to_arrays(self, *names: str) -> None:
         """Move host constants of the step path (index arrays, masks, vectors) into the env's namespace and
@@ -527,35 +484,28 @@ class LocoManipEnv(VecEnv):
         self.sim.apply_model(ids)
 
         qpos = np.asarray(to_numpy(self.qpos[ids]))  # a host copy (fancy indexing copies)
-        act_qadr = to_numpy(self.act_qadr)
-        self.spawn_xy[host_ids] = uniform_mean_range(self.rng, rand["base_xy"], (n, 2))
-        self.spawn_yaw[host_ids] = uniform_mean_range(self.rng, rand["base_yaw"], n)
-        qpos[:, self.base_qadr: self.base_qadr + 2] = self.spawn_xy[host_ids]
-        yaw = yaw_quat(self.spawn_yaw[host_ids])
-        # A fraction of the envs (spawn.biped_fraction) starts on its hind wheels, base x-axis up.
-        biped = self.rng.random(n) < self.biped_fraction
-        pitch_up = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])
-        qpos[:, self.base_qadr + 3: self.base_qadr + 7] = np.where(biped[:, None], quat_mul(yaw, pitch_up[None]), yaw)
-        spawn_pose = np.where(biped[:, None], self.biped_joint_pos, self.quadruped_joint_pos)
-        qpos[:, act_qadr] = self._sample_joint_positions(spawn_pose)
+        # Base xy and yaw, the hind-wheel stance for a share of them (spawn.biped_fraction), joints (envs/spawn.py).
+        drawn = spawn.draw_spawn(self.rng, rand, n, self.leg_poses, self.joint_deviation_scale(), self.robot)
+        self.spawn_xy[host_ids], self.spawn_yaw[host_ids] = drawn.xy, drawn.yaw
+        spawn.write_spawn(qpos, self.robot, drawn)
         self._task_reset_state(ids, qpos)
         # Checked for self-collision high above the scene, where only the robot's own bodies can touch.
-        qpos[:, self.base_qadr + 2] = self._SPAWN_CHECK_HEIGHT
+        qpos[:, self.base_qadr + 2] = spawn.CHECK_HEIGHT
         self.qpos[ids] = put(qpos)
         self.qvel[ids] = 0.0
         self.sim.forward(ids, positions_only=True)
         # Table 3's +-0.5 rad joint deviation can cross the legs (~2% of draws): redraw those envs' joints,
         # so that spawns follow Table 3 conditioned on being free of self-collision.
-        for _ in range(self._SPAWN_REDRAWS):
+        for _ in range(spawn.REDRAWS):
             crossed = to_numpy(xp.any(self.sensordata[ids][:, self.collision_sensor_adr] > 0, axis=1))
             if not crossed.any():
                 break
             colliding = put(host_ids[crossed])
-            self.qpos[colliding[:, None], self.act_qadr] = put(self._sample_joint_positions(spawn_pose[crossed]))
+            joints = spawn.sample_joints(self.rng, drawn.pose[crossed], rand, self.joint_deviation_scale(), self.robot)
+            self.qpos[colliding[:, None], self.act_qadr] = put(joints)
             self.sim.forward(colliding, positions_only=True)
-        # Lower the robot until its lowest wheel is `clearance` above the floor.
-        lowest = xp.min(self.xpos[ids][:, self.wheel_ids, 2], axis=1) - C.WHEEL_RADIUS
-        self.qpos[ids, self.base_qadr + 2] += float(self.env_cfg["spawn"]["clearance"]) - lowest
+        clearance = float(self.env_cfg["spawn"]["clearance"])  # lower the robot to its lowest wheel this high
+        self.qpos[ids, self.base_qadr + 2] += spawn.clearance_lift(self.xpos[ids][:, self.wheel_ids, 2], clearance, xp)
         demo_progress = self.curricula.demo_spawn_progress()
         if demo_progress is not None:  # training's reverse curriculum: the robot from a stand-up demo
             self._spawn_from_demos(ids, demo_progress)
@@ -577,16 +527,6 @@ class LocoManipEnv(VecEnv):
         self.qvel[ids, self.base_dadr: self.base_dadr + 6] = put(qvel[:, :6])
         self.qvel[ids[:, None], self.act_dadr] = put(qvel[:, 6:])
         self.spawn_xy[host_ids] = qpos[:, :2]
-
-    _SPAWN_REDRAWS = 10
-    _SPAWN_CHECK_HEIGHT = 10.0  # m, base height of the self-collision check: clear of floor, walls and tables
-
-    def _sample_joint_positions(self, spawn_pose: np.ndarray) -> np.ndarray:
-        """(n, 16) spawn poses plus Table 3's deviation, clipped to the joint ranges."""
-        rand = self.env_cfg["randomization"]
-        deviation = uniform_mean_range(self.rng, rand["joint_deviation"], (spawn_pose.shape[0], self.num_actions))
-        joints = spawn_pose + self.joint_deviation_scale() * deviation
-        return np.where(self.act_limited, np.clip(joints, self.act_range[:, 0], self.act_range[:, 1]), joints)
 
     # ------------------------------------------------------------------ visualisation (play.py)
     def camera_view(self, env_id: int = 0) -> dict:
