@@ -5,11 +5,16 @@ Writes, into the directory (or --out):
   fig5.png   task and intrinsic reward over training, mean and std over successful runs (Fig. 5; each run
              smoothed over 10 iterations first)
   fig8.png   success rate mean and std of the successful runs (Fig. 8)
-  report.md  the table, beside the paper's reported numbers (each task's env class holds them: paper_results)
+  rnd_ablations.png  when <dir>/rnd_ablations/<name>/ holds runs (the section 4.1 RND ablations,
+             experiments/ablations/rnd_*.yaml, critic_policy_obs.yaml): their intrinsic reward against the
+             push door cw 100 runs', mean over seeds (thick) and each seed (thin)
+  report.md  the table, beside the paper's reported numbers (each task's env class holds them: paper_results),
+             the runs, and last a verdict per paper claim (curiosity_rl/paper_claims.py)
 
 A run's final success rate is the mean of `Metrics/success_rate` over its last --window iterations; it
 counts as successful when that exceeds --threshold (25%, the paper's 4.1). Standard deviations are over
-runs (population std, ddof 0). Point it at one grid's --out: runs are grouped by task and run name.
+runs (population std, ddof 0). Point it at one grid's --out: runs are grouped by task and run name; runs
+under <dir>/rnd_ablations/ are kept out of the grid's table and figures.
 """
 
 from __future__ import annotations
@@ -45,6 +50,7 @@ class Run:
     intrinsic: np.ndarray | None
     wall_s: np.ndarray | None = None
     path: Path | None = None
+    max_iterations: int | None = None  # run.max_iterations of its config.yaml (None without one)
 
     def final_success(self, window: int) -> float:
         values = self.success[~np.isnan(self.success)]
@@ -80,10 +86,14 @@ def load_run(run_dir: Path) -> Run | None:
         raise ValueError(f"{run_dir}: run directory names end in _seed<N> (made by curiosity_rl.train)")
     cfg_path = run_dir / CONFIG_FILE
     task = run_dir.parent.name
+    max_iterations = None
     if cfg_path.exists():
         from curiosity_rl.rollout import task_of
 
-        task = task_of(yaml.safe_load(cfg_path.read_text()))
+        cfg = yaml.safe_load(cfg_path.read_text())
+        task = task_of(cfg)
+        budget = (cfg.get("run") or {}).get("max_iterations")
+        max_iterations = int(budget) if budget is not None else None
     # every task's columns for a run whose task is not registered (a directory named after its task)
     task_cols = [c for c in task_reward_columns(task if task in REGISTRY else None) if c in rows[0]]
     task_reward = np.full(len(rows), np.nan)
@@ -92,7 +102,7 @@ def load_run(run_dir: Path) -> Run | None:
         task_reward = np.where(np.isnan(stack).all(axis=0), np.nan, np.nansum(stack, axis=0))
     return Run(task, match.group(1), int(match.group(2)), _column(rows, "iteration"), _column(rows, SUCCESS),
                task_reward, _column(rows, INTRINSIC) if INTRINSIC in rows[0] else None,
-               _column(rows, "wall_s") if "wall_s" in rows[0] else None, run_dir)
+               _column(rows, "wall_s") if "wall_s" in rows[0] else None, run_dir, max_iterations)
 
 
 def find_runs(root: Path) -> list[Run]:
@@ -150,7 +160,10 @@ def markdown(rows: list[dict], threshold: float, window: int, root: Path) -> str
                   else f"{_pct(r['success_mean_successful'])} ± {_pct(r['success_std_successful'])}")
         lines.append(f"| {r['task']} | {r['formulation']} | {r['iterations']} | {r['successful']} / {r['runs']} | "
                      f"{spread} | {_pct(r['success_mean_all'])} | {_pct(r['best'])} | {r['paper']} |")
-    lines += ["", "![fig4](fig4.png)", "", "![fig5](fig5.png)", "", "![fig8](fig8.png)", ""]
+    if rows:
+        lines += ["", "![fig4](fig4.png)", "", "![fig5](fig5.png)", "", "![fig8](fig8.png)", ""]
+    else:
+        lines += ["", "(no grid runs outside rnd_ablations/: fig4, fig5 and fig8 are not drawn)", ""]
     return "\n".join(lines)
 
 
@@ -282,22 +295,92 @@ def plot_fig8(runs: list[Run], rows: list[dict], threshold: float, window: int, 
     _save(fig, path)
 
 
+def _peak_scaled(values: np.ndarray) -> np.ndarray:
+    peak = np.nanmax(values) if np.isfinite(values).any() else np.nan
+    return values / peak if peak > 0 else np.full(values.shape, np.nan)
+
+
+def plot_rnd_ablations(series: list[tuple[str, list[Run]]], path: Path) -> None:
+    """Intrinsic reward over iterations per (label, runs): left as logged (log scale), right each seed's curve
+    over its own peak (the decay the paper's 4.1 discusses); seeds thin, their mean thick."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.0))
+    for label, runs in series:
+        curves = [_smooth(r.intrinsic, SMOOTH) for r in runs if r.intrinsic is not None]
+        if not curves:
+            continue
+        color = None
+        for ax, scale in ((axes[0], lambda c: c), (axes[1], _peak_scaled)):
+            scaled = [scale(c) for c in curves]
+            stack = np.full((len(scaled), max(c.size for c in scaled)), np.nan)
+            for i, c in enumerate(scaled):
+                stack[i, : c.size] = c
+            with warnings.catch_warnings():  # iterations no run reached
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = np.nanmean(stack, axis=0)
+            line, = ax.plot(np.arange(mean.size), mean, lw=1.6, color=color, label=f"{label} ({len(curves)})")
+            color = line.get_color()
+            for c in scaled:
+                ax.plot(np.arange(c.size), c, lw=0.5, alpha=0.45, color=color)
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel(f"intrinsic reward (per step, {SMOOTH}-it mean)")
+    axes[1].set_ylabel("intrinsic reward / its peak")
+    axes[0].set_title("RND ablations (4.1) vs push_door cw 100", fontsize=9)
+    axes[1].set_title("each seed scaled by its peak: the decay", fontsize=9)
+    for ax in axes:
+        ax.set_xlabel("iteration")
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    _save(fig, path)
+
+
+def _claims_section(ev, out: Path) -> str:
+    """The RND ablations' table and figure (when there are any) and, last, the paper claims' verdicts."""
+    from curiosity_rl import paper_claims as PC
+
+    text = ""
+    if ev.ablations:
+        series = [("default (push_door cw 100)", PC.default_runs(ev))]
+        series += [(name, PC.ablation_runs(ev, name)) for name in sorted(ev.ablations)]
+        plot_rnd_ablations(series, out / "rnd_ablations.png")
+        text += ("\n## RND ablations (4.1)\n\nRuns under rnd_ablations/<name>/ (push_door cw 100 runs of an "
+                 "experiments/ablations/ overlay) beside the grid's push_door cw 100 runs. Seed spread: the "
+                 "across-seed std of the smoothed intrinsic reward, averaged over iterations, over its mean; "
+                 f"final/peak: the mean intrinsic reward of the last {ev.plan.window} iterations over the peak "
+                 f"of its {SMOOTH}-iteration mean, averaged over runs.\n\n"
+                 + PC.ablation_table(ev) + "\n\n![rnd_ablations](rnd_ablations.png)\n")
+    plan = ev.plan
+    budgets = ", ".join(f"{task} {its}" for task, its in plan.iterations.items())
+    text += ("\n## Paper claims\n\nA run is successful when its final success exceeds "
+             f"{100 * plan.threshold:.0f}%, and complete when its last iteration is its config's "
+             f"max_iterations - 1 with a budget of at least the plan's ({budgets} iterations). A claim is pending "
+             f"until {plan.seeds} complete runs per formulation ({plan.default_seeds} at a task's default weight) "
+             "are in; pending rows count the runs so far.\n\n" + PC.claims_table(PC.evaluate(ev)) + "\n")
+    return text
+
+
 def report(root: Path, out: Path | None = None, threshold: float = 0.25, window: int = 10) -> list[dict]:
+    from curiosity_rl import paper_claims as PC
+
     if not 0.0 <= threshold < 1.0:
         raise ValueError(f"--threshold must lie in [0, 1), got {threshold}")
     if window < 1:
         raise ValueError(f"--window must be >= 1, got {window}")
-    runs = find_runs(root)
+    ev = PC.evidence(find_runs(root), root, PC.Plan(threshold=threshold, window=window))
+    runs = [run for members in ev.grid.values() for run in members]
     rows = summarise(runs, threshold, window)
     out = out or root
     out.mkdir(parents=True, exist_ok=True)
-    plot_fig4(rows, out / "fig4.png")
-    plot_fig5(runs, rows, threshold, window, out / "fig5.png")
-    plot_fig8(runs, rows, threshold, window, out / "fig8.png")
+    if rows:
+        plot_fig4(rows, out / "fig4.png")
+        plot_fig5(runs, rows, threshold, window, out / "fig5.png")
+        plot_fig8(runs, rows, threshold, window, out / "fig8.png")
     text = markdown(rows, threshold, window, root)
     text += ("\n## Runs\n\nMilestones: first iteration (and wall-clock minutes since the run started, resumes "
              f"included) at which the success rate's trailing {SMOOTH}-iteration mean reached the level.\n\n"
              + run_table(runs, window) + "\n")
+    text += _claims_section(ev, out)
     (out / "report.md").write_text(text)
     return rows
 
@@ -317,8 +400,11 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = Path(args.out or args.root)
     print((out / "report.md").read_text())
-    print(f"written: {out / 'fig4.png'}, {out / 'fig5.png'}, {out / 'fig8.png'}, {out / 'report.md'} "
-          f"({sum(r['runs'] for r in rows)} runs)")
+    figures = ["fig4.png", "fig5.png", "fig8.png"] if rows else []
+    figures += ["rnd_ablations.png"] if (Path(args.root) / "rnd_ablations").is_dir() and \
+        (out / "rnd_ablations.png").exists() else []
+    print(f"written: {', '.join(str(out / f) for f in figures + ['report.md'])} "
+          f"({sum(r['runs'] for r in rows)} grid runs)")
     return 0
 
 

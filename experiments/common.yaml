@@ -181,6 +181,9 @@ schedule:
 # rsl_rl OnPolicyRunner config, in rsl_rl's own schema (obs_groups and algorithm.rnd_cfg are filled in
 # from the rnd section by curiosity_rl.train).
 train:
+  critic_obs: critic             # not rsl_rl's: what the critic sees, critic (the policy terms noise-free plus
+                                 # privileged ones) | policy (the policy's observations only); run_dir.runner_cfg
+                                 # maps it to obs_groups["critic"] (experiments/ablations/critic_policy_obs.yaml)
   num_steps_per_env: 24
   save_interval: 100
   check_for_nan: true
