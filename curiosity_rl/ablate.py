@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import fcntl
 import os
 import signal
 import subprocess
@@ -30,7 +31,7 @@ from pathlib import Path
 
 from curiosity_rl import run_dir as R
 from curiosity_rl import slurm as S
-from curiosity_rl.csv_logging import read_metrics
+from curiosity_rl.csv_logging import metrics_file, read_metrics
 
 FINAL_WINDOW = 10  # iterations averaged into a run's final success rate (the status table, the report)
 INTERRUPTED_CODES = (130, -signal.SIGINT, -signal.SIGTERM)  # train.py exits 130 after saving a checkpoint
@@ -93,8 +94,8 @@ class GridRun:
 
     def progress(self) -> tuple[int, float]:
         """(iterations logged, wall seconds of the last one) from its metrics.csv; (0, 0) before any."""
-        path = self.run_dir / R.METRICS_FILE
-        if not path.exists():
+        path = metrics_file(self.run_dir)
+        if path is None:
             return 0, 0.0
         rows = read_metrics(path)
         if not rows:
@@ -103,7 +104,8 @@ class GridRun:
 
     def is_complete(self) -> bool:
         """All its iterations are logged and the final policy exported."""
-        return self.progress()[0] >= self.max_iterations and (self.run_dir / R.POLICY_FILE).exists()
+        done = (self.run_dir / R.POLICY_FILE).exists() or (self.run_dir / R.FINISHED_MARKER).exists()
+        return self.progress()[0] >= self.max_iterations and done  # FINISHED: restored from a grid archive
 
     def command(self) -> list[str]:
         resume = ["--resume"] if (self.run_dir / R.CONFIG_FILE).exists() else []
@@ -136,6 +138,8 @@ def build_grid(args: argparse.Namespace) -> list[GridRun]:
                     train_args += ["--max-iterations", str(args.max_iterations)]
                 if args.num_envs is not None:
                     train_args += ["--num-envs", str(args.num_envs)]
+                for overlay in args.overlay:
+                    train_args += ["--overlay", overlay]
                 for item in args.set:
                     train_args += ["--set", item]
                 train_args += ["--set", f"run.torch_threads={args.threads}", "--set", f"env.sim.nthread={args.threads}"]
@@ -282,8 +286,9 @@ def status_line(grid: list[GridRun], workers: int) -> str:
 
 
 def schedule(grid: list[GridRun], backend, workers: int, retries: int = 1, poll_s: float = 1.0,
-             status_every_s: float = 30.0, out=None) -> None:
-    """Run every pending grid point; returns when all are done or failed."""
+             status_every_s: float = 30.0, out=None, on_run_end=None) -> None:
+    """Run every pending grid point; returns when all are done or failed. `on_run_end(run)` is called
+    whenever a run's process ends (done, failed or interrupted)."""
     out = out or sys.stderr
     for run in grid:
         if run.is_complete():
@@ -306,6 +311,8 @@ def schedule(grid: list[GridRun], backend, workers: int, retries: int = 1, poll_
             if rc is None:
                 continue
             running.remove(run)
+            if on_run_end is not None:
+                on_run_end(run)
             if rc == 0 and run.is_complete():
                 run.status = "done"
             elif rc in INTERRUPTED_CODES:  # stopped from outside (Ctrl-C reaches the children too): not a failure
@@ -328,20 +335,47 @@ def schedule(grid: list[GridRun], backend, workers: int, retries: int = 1, poll_
             time.sleep(poll_s)
 
 
+STATUS_COLUMNS = ["task", "reward", "cw", "seed", "run_dir", "status", "attempts", "iterations",
+                  f"final_success_last{FINAL_WINDOW}", "log"]
+
+
 def write_status(grid: list[GridRun], out_dir: Path) -> Path:
+    """Update this grid's rows of <out>/ablation_status.csv, keeping the rows of other grids that share
+    --out; under a lock, through a temporary file of this process's own, so that launchers running side
+    by side neither lose each other's rows nor collide."""
     path = out_dir / "ablation_status.csv"
     out_dir.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".csv.tmp")
-    with tmp.open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["task", "reward", "cw", "seed", "run_dir", "status", "attempts", "iterations",
-                         f"final_success_last{FINAL_WINDOW}", "log"])
-        for run in grid:
-            writer.writerow([run.task, run.reward, "" if run.cw is None else f"{run.cw:g}", run.seed, run.run_dir,
-                             run.status, run.attempts, run.progress()[0], f"{final_success(run.run_dir):.4g}",
-                             run.log_path])
-    tmp.replace(path)
+    ours = {str(run.run_dir): [run.task, run.reward, "" if run.cw is None else f"{run.cw:g}", run.seed, run.run_dir,
+                               run.status, run.attempts, run.progress()[0], f"{final_success(run.run_dir):.4g}",
+                               run.log_path] for run in grid}
+    with open(out_dir / "ablation_status.csv.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        rows = []
+        if path.exists():
+            with path.open(newline="") as f:
+                rows = [r for r in csv.reader(f)][1:]
+        kept = [r for r in rows if len(r) == len(STATUS_COLUMNS) and r[4] not in ours]
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        with tmp.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(STATUS_COLUMNS)
+            writer.writerows(sorted(kept + list(ours.values()), key=lambda r: (str(r[0]), str(r[4]))))
+        tmp.replace(path)
     return path
+
+
+def save_to_archive(archive: Path | None, grid: list[GridRun], out_dir: Path, runs: list[GridRun] | None = None) -> None:
+    """Save the given runs (default: the whole grid) of --out into the grid archive."""
+    if archive is None:
+        return
+    from curiosity_rl import grid_archive as G
+
+    for line in G.save(out_dir, archive, only={_rel(run, out_dir) for run in (runs or grid)}):
+        print(f"[ablate] archive: {line}", file=sys.stderr)
+
+
+def _rel(run: GridRun, out_dir: Path) -> Path:
+    return run.run_dir.relative_to(out_dir)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -360,6 +394,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--num-envs", type=int, default=None)
     parser.add_argument("--profile", default="cpu", choices=T.PROFILES)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="passed to every run")
+    parser.add_argument("--overlay", action="append", default=[], metavar="YAML",
+                        help="experiment overlay passed to every run (repeatable), e.g. an RND ablation")
+    parser.add_argument("--archive", type=Path, default=None, metavar="DIR",
+                        help="grid archive (curiosity_rl.grid_archive): restore this grid's missing or lagging runs "
+                             "from it first, save every run into it when it ends and on exit")
     parser.add_argument("--workers", type=int, default=1, help="runs at once")
     parser.add_argument("--threads", type=int, default=None,
                         help="torch and MuJoCo threads per run (default: CPUs / workers)")
@@ -387,6 +426,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     out_dir = Path(args.out)
+    if args.archive is not None:
+        from curiosity_rl import grid_archive as G
+
+        if args.archive.exists() and not args.archive.is_dir():
+            print(f"error: --archive {args.archive} is a file; it names the grid archive's folder", file=sys.stderr)
+            return 2
+        if args.archive.is_dir():
+            for line in G.restore(args.archive, out_dir, only={_rel(run, out_dir) for run in grid}):
+                print(f"[ablate] archive: {line}", file=sys.stderr)
     workers = len(grid) if slurm else args.workers  # SLURM: every run is submitted, the cluster paces them
     print(f"[ablate] {len(grid)} runs of {args.task} under {out_dir} on {args.backend} "
           f"({'one job per run' if slurm else f'{workers} at once'}, {args.threads} threads each)", file=sys.stderr)
@@ -396,7 +444,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     previous = signal.signal(signal.SIGTERM, R.raise_keyboard_interrupt)
     try:
-        schedule(grid, backend, workers, retries=args.retries, poll_s=slurm.poll_s if slurm else 1.0)
+        schedule(grid, backend, workers, retries=args.retries, poll_s=slurm.poll_s if slurm else 1.0,
+                 on_run_end=lambda run: save_to_archive(args.archive, grid, out_dir, [run]))
     except S.SlurmError as err:  # sbatch refused a job: the jobs submitted so far are followed by a rerun
         print(f"error: {err}", file=sys.stderr)
         write_status(grid, out_dir)
@@ -406,10 +455,12 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         backend.stop_all()
         write_status(grid, out_dir)
+        save_to_archive(args.archive, grid, out_dir)
         return 130
     finally:
         signal.signal(signal.SIGTERM, previous)
     status = write_status(grid, out_dir)
+    save_to_archive(args.archive, grid, out_dir)
     failed = [run.name for run in grid if run.status == "failed"]
     print(f"[ablate] finished: {len(grid) - len(failed)} done, {len(failed)} failed; status table {status}",
           file=sys.stderr)

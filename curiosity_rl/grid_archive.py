@@ -10,7 +10,7 @@ final checkpoint. progress.md lists every run.
 
 `restore` copies back every archived run that is missing under --runs or lags behind its archive (fewer
 metrics rows), inflating the metrics; a finished run comes back with a FINISHED marker, which ablate
-counts as complete and train --resume refuses to start again from scratch. `ablate --archive DIR` restores
+counts as complete; without a checkpoint, train --resume refuses to start it again from scratch. `ablate --archive DIR` restores
 before it starts and saves after every run's end.
 """
 
@@ -84,9 +84,10 @@ def _best_finished(states: list[RunState]) -> set[Path]:
     return {s.rel for s in best.values()}
 
 
-def save(runs_root: Path, archive: Path) -> list[str]:
-    """Archive every run under runs_root (newer than its archived copy); returns a line per run."""
-    states = runs_under(runs_root)
+def save(runs_root: Path, archive: Path, only: set[Path] | None = None) -> list[str]:
+    """Archive every run under runs_root (or those of `only`, paths below it) that is newer than its archived
+    copy; returns a line per run."""
+    states = [s for s in runs_under(runs_root) if only is None or s.rel in only]
     if archive.exists() and not archive.is_dir():
         raise ArchiveError(f"--archive {archive} is a file, not a folder")
     archived = {s.rel: s for s in (runs_under(archive) if archive.is_dir() else [])}
@@ -131,13 +132,16 @@ def _save_run(s: RunState, target: Path, keep_final: bool) -> str:
     return f"saved {s.rel}: {s.rows}/{s.max_iterations} iterations" + (f", {keep.name}" if keep else "")
 
 
-def restore(archive: Path, runs_root: Path) -> list[str]:
-    """Copy back each archived run that is missing under runs_root or lags behind; returns a line per run."""
+def restore(archive: Path, runs_root: Path, only: set[Path] | None = None) -> list[str]:
+    """Copy back each archived run (or those of `only`) that is missing under runs_root or lags behind;
+    returns a line per run."""
     if not archive.is_dir():
         raise ArchiveError(f"--archive {archive} is not a folder (an archive made by `grid_archive save`)")
     local = {s.rel: s for s in (runs_under(runs_root) if runs_root.is_dir() else [])}
     lines = []
     for s in runs_under(archive):
+        if only is not None and s.rel not in only:
+            continue
         here = local.get(s.rel)
         if here is not None and here.rows >= s.rows:
             continue
@@ -146,8 +150,10 @@ def restore(archive: Path, runs_root: Path) -> list[str]:
             shutil.rmtree(target)  # it lags behind the archive: the archive's copy replaces it whole
         shutil.copytree(s.path, target, ignore=shutil.ignore_patterns(ARCHIVE_RECORD))
         inflate_metrics(target)
-        if s.finished and R.latest_checkpoint(target) is None:
-            (target / FINISHED_MARKER).write_text("finished; the archive kept no checkpoint of this run\n")
+        if s.finished:  # ablate counts it complete (its ONNX export is not archived)
+            kept = R.latest_checkpoint(target)
+            (target / FINISHED_MARKER).write_text(f"finished; restored from {archive} with "
+                                                  f"{kept.name if kept else 'no checkpoint'}\n")
         lines.append(f"restored {s.rel}: {s.rows}/{s.max_iterations} iterations"
                      + ("" if here is None else f" (here {here.rows})"))
     return lines

@@ -177,7 +177,16 @@ def save_on_interrupt(runner, run_dir: Path) -> None:
               + (found.name if found else "iteration 0"), file=sys.stderr)
         return
     path = R.checkpoint_path(run_dir, runner.current_learning_iteration)
-    runner.save(str(path))
+    # A second stop signal (SLURM signals every process of a job) must not cut the save short, and a kill
+    # mid-write must not leave a partial model_<it>.pt: ignore the signals, write aside, then rename.
+    previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        tmp = path.with_name(path.name + ".tmp")
+        runner.save(str(tmp))
+        os.replace(tmp, path)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     print(f"interrupted: saved {path.name}; continue with --resume", file=sys.stderr)
 
 

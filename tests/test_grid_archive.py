@@ -76,7 +76,8 @@ class TestRestore:
         assert [int(r["iteration"]) for r in after] == [0, 1, 2, 3] and after[:2] == before
         # a finished run without its checkpoint is marked, and train will not start it again from scratch
         bare = [run for run in (fresh / "push_door").glob("sparse_seed*") if not list(run.glob("model_*.pt"))]
-        assert len(bare) == 1 and (bare[0] / G.FINISHED_MARKER).exists()
+        assert len(bare) == 1 and all((run / G.FINISHED_MARKER).exists() for run in (fresh / "push_door").glob("sparse_*"))
+        assert not (stopped / G.FINISHED_MARKER).exists()
         seed = bare[0].name.rsplit("seed", 1)[1]
         assert _train(fresh, "--reward", "sparse", "--seed", seed, "--max-iterations", "2", "--resume") == 2
         assert "kept no checkpoint" in capsys.readouterr().err
