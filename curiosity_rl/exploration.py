@@ -13,13 +13,15 @@ The draws come from a generator of the recorder's own, seeded by (env seed, iter
 touches the env's or torch's random state, so a run logs the same metrics with it on and off, and a
 resumed run draws the pairs an uninterrupted one would have.
 
-File `<run>/exploration.npz` (rewritten atomically after each snapshot):
+File `<run>/exploration.npz` (rewritten atomically after each snapshot; ~1.5 KB a snapshot):
   iterations (S,) int64        snapshot iterations
-  samples    (S, M, D) float32 the curiosity state's dims, then the context's, per sampled pair
-  steps, envs (S, M) int32     the pairs (rollout step, env index)
-  rnd_error  (S, M) float32    NaN in a run without RND
-  rnd_iterations (R,) int64, rnd_params (R, P) float64   the packed RND modules
-  meta       JSON: task, dims (name, unit, lo, hi), n_state, pairs, every, samples, rnd (its config)
+  samples    (S, M, D) float16 the curiosity state's dims, then the context's, per sampled pair (3 significant
+                               digits: a hinge angle to 1e-3 rad, 100 times finer than the maps' bins)
+  rnd_error  (S, M) float16    NaN in a run without RND
+  rnd_iterations (R,) int64, rnd_params (R, P) float64   the packed RND modules (kept exact)
+  meta       JSON: task, dims (name, unit, lo, hi), n_state, pairs, every, samples, rnd (its config), and the
+             recorder's seed, rollout steps and env count, from which `draw_pairs` gives each snapshot's
+             (step, env) pairs again (format 1 stored them, and float32 samples: still read)
 """
 
 from __future__ import annotations
@@ -36,7 +38,9 @@ from curiosity_rl.envs.exploration_spec import Dim, ExplorationSpec
 
 EXPLORATION_FILE = "exploration.npz"
 SEED_TAG = 0x5EED_CA7  # mixed into the recorder's seed so its draws are unrelated to the env's
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+READABLE_FORMATS = (1, 2)
+STORED = np.float16  # samples and RND errors on disk; in memory they are float32
 
 
 class ExplorationError(ValueError):
@@ -77,6 +81,9 @@ class Snapshots:
     rnd_error: np.ndarray | None = None   # (S, M)
     rnd_iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     rnd_params: np.ndarray | None = None  # (R, P)
+    seed: int | None = None               # the recorder's: with num_steps and num_envs, the pairs again
+    num_steps: int | None = None
+    num_envs: int | None = None
 
     def __post_init__(self):
         width, m = len(self.dims), self.samples_per_snapshot
@@ -124,7 +131,8 @@ class Snapshots:
         return {"format": FORMAT_VERSION, "task": self.task, "n_state": self.n_state,
                 "dims": [[d.name, d.unit, d.lo, d.hi] for d in self.dims],
                 "pairs": [list(p) for p in self.pairs], "every": self.every,
-                "samples": self.samples_per_snapshot, "rnd": self.rnd}
+                "samples": self.samples_per_snapshot, "rnd": self.rnd,
+                "seed": self.seed, "num_steps": self.num_steps, "num_envs": self.num_envs}
 
     def save(self, path: str | Path) -> Path:
         """Write atomically (a temporary file replaced into place): a run's snapshots are never half-written."""
@@ -132,10 +140,16 @@ class Snapshots:
         tmp = path.with_name(path.name + ".tmp")
         with tmp.open("wb") as f:
             np.savez_compressed(f, meta=np.array(json.dumps(self.meta())), iterations=self.iterations,
-                                samples=self.samples, steps=self.steps, envs=self.envs, rnd_error=self.rnd_error,
+                                samples=self.samples.astype(STORED), rnd_error=self.rnd_error.astype(STORED),
                                 rnd_iterations=self.rnd_iterations, rnd_params=self.rnd_params)
         os.replace(tmp, path)
         return path
+
+    def stored(self) -> "Snapshots":
+        """These snapshots at the precision a file keeps (what `load` of a saved copy returns)."""
+        self.samples = self.samples.astype(STORED).astype(np.float32)
+        self.rnd_error = self.rnd_error.astype(STORED).astype(np.float32)
+        return self
 
 
 def load(path: str | Path) -> Snapshots:
@@ -152,11 +166,23 @@ def load(path: str | Path) -> Snapshots:
         meta = json.loads(str(arrays.pop("meta")))
     except (OSError, ValueError, KeyError, json.JSONDecodeError) as err:
         raise ExplorationError(f"{path} is not a readable exploration file: {err}") from err
-    if meta.get("format") != FORMAT_VERSION:
-        raise ExplorationError(f"{path}: exploration format {meta.get('format')!r}, this code reads {FORMAT_VERSION}")
-    return Snapshots(task=meta["task"], dims=tuple(Dim(n, u, float(lo), float(hi)) for n, u, lo, hi in meta["dims"]),
-                     n_state=int(meta["n_state"]), pairs=tuple(tuple(p) for p in meta["pairs"]),
-                     every=int(meta["every"]), samples_per_snapshot=int(meta["samples"]), rnd=meta["rnd"], **arrays)
+    if meta.get("format") not in READABLE_FORMATS:
+        raise ExplorationError(f"{path}: exploration format {meta.get('format')!r}, this code reads "
+                               f"{list(READABLE_FORMATS)}")
+    for key in ("samples", "rnd_error"):
+        arrays[key] = arrays[key].astype(np.float32)
+    snapshots = Snapshots(task=meta["task"], dims=tuple(Dim(n, u, float(lo), float(hi)) for n, u, lo, hi in meta["dims"]),
+                          n_state=int(meta["n_state"]), pairs=tuple(tuple(p) for p in meta["pairs"]),
+                          every=int(meta["every"]), samples_per_snapshot=int(meta["samples"]), rnd=meta["rnd"],
+                          seed=meta.get("seed"), num_steps=meta.get("num_steps"), num_envs=meta.get("num_envs"),
+                          **arrays)
+    if "steps" not in arrays and snapshots.seed is not None:  # format 2: the pairs from the recorder's draws
+        drawn = [draw_pairs(snapshots.seed, it, snapshots.num_steps, snapshots.num_envs,
+                            snapshots.samples_per_snapshot) for it in snapshots.iterations]
+        m = snapshots.samples_per_snapshot
+        snapshots.steps = np.array([d[0] for d in drawn], np.int32).reshape(-1, m)
+        snapshots.envs = np.array([d[1] for d in drawn], np.int32).reshape(-1, m)
+    return snapshots
 
 
 # ---------------------------------------------------------------------------------------------- RND modules
@@ -218,7 +244,8 @@ class ExplorationRecorder:
         rnd_meta = None if rnd is None else {**{k: v for k, v in rnd_cfg.items() if k != "weight_schedule"},
                                               "num_states": int(rnd.num_states)}
         self.snapshots = Snapshots(task=env.env_cfg["task"]["name"], dims=spec.dims, n_state=len(spec.state),
-                                   pairs=spec.pairs, every=self.every, samples_per_snapshot=samples, rnd=rnd_meta)
+                                   pairs=spec.pairs, every=self.every, samples_per_snapshot=samples, rnd=rnd_meta,
+                                   seed=self.seed, num_steps=self.num_steps, num_envs=int(env.num_envs))
         self.dropped = 0  # snapshots after the checkpoint a resume continues from
         if self.path.is_file():  # a resumed run: keep what was logged up to the checkpoint
             self.snapshots = self._continued(load(self.path), self.path)
@@ -249,6 +276,7 @@ class ExplorationRecorder:
                 f"{[d.name for d in fresh.dims]}; keep run.exploration.samples as the run had it, or set "
                 f"run.exploration.enabled=false")
         previous.every, previous.rnd = fresh.every, fresh.rnd
+        previous.seed, previous.num_steps, previous.num_envs = fresh.seed, fresh.num_steps, fresh.num_envs
         return previous
 
     def _plan(self) -> None:

@@ -27,6 +27,7 @@ import yaml
 from curiosity_rl import run_dir as R
 from curiosity_rl.csv_logging import METRICS_ARCHIVE, METRICS_FILE, compress_metrics, inflate_metrics, metrics_file, \
     read_metrics
+from curiosity_rl import exploration
 from curiosity_rl.exploration import EXPLORATION_FILE
 
 ARCHIVE_RECORD = "archive.yaml"
@@ -110,7 +111,9 @@ def save(runs_root: Path, archive: Path, only: set[Path] | None = None) -> list[
 def _save_run(s: RunState, target: Path, keep_final: bool) -> str:
     target.mkdir(parents=True, exist_ok=True)
     for name in KEPT_FILES:
-        if (s.path / name).is_file():
+        if name == EXPLORATION_FILE and (s.path / name).is_file():
+            exploration.load(s.path / name).save(target / name)  # in the current, compact format
+        elif (s.path / name).is_file():
             shutil.copy2(s.path / name, target / name)
     source = metrics_file(s.path)
     shutil.copyfile(source, target / source.name)

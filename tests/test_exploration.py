@@ -147,6 +147,26 @@ class TestFileAndSettings:
         assert message in capsys.readouterr().err
         assert not (tmp_path / "push_door").exists()
 
+    def test_format_1_files_are_read_and_format_2_regenerates_the_pairs(self, tmp_path):
+        import json
+        dims = [["a", "m", 0.0, 1.0], ["b", "m", 0.0, 1.0]]
+        meta = {"format": 1, "task": "t", "n_state": 2, "dims": dims, "pairs": [["a", "b"]], "every": 20,
+                "samples": 3, "rnd": None}
+        np.savez_compressed(tmp_path / "v1.npz", meta=np.array(json.dumps(meta)), iterations=np.array([0]),
+                            samples=np.full((1, 3, 2), 0.123456789, np.float32), steps=np.zeros((1, 3), np.int32),
+                            envs=np.arange(3, dtype=np.int32)[None], rnd_error=np.full((1, 3), np.nan, np.float32),
+                            rnd_iterations=np.zeros(0, np.int64), rnd_params=np.zeros((0, 0)))
+        old = E.load(tmp_path / "v1.npz")
+        assert old.samples.dtype == np.float32 and old.samples[0, 0, 0] == np.float32(0.123456789)
+        new = E.Snapshots(task="t", dims=old.dims, n_state=2, pairs=old.pairs, every=20, samples_per_snapshot=3,
+                          rnd=None, seed=7, num_steps=4, num_envs=2)
+        steps, envs = E.draw_pairs(7, 40, 4, 2, 3)
+        new.append(40, np.full((3, 2), 0.123456789), steps, envs, np.full(3, 0.5), None)
+        back = E.load(new.save(tmp_path / "v2.npz"))
+        np.testing.assert_array_equal(back.envs[0], envs)
+        np.testing.assert_array_equal(back.steps[0], steps)
+        assert abs(back.samples[0, 0, 0] - 0.123456789) < 1e-4  # float16 on disk: 3 significant digits
+
     def test_round_trip_and_refusals(self, tmp_path):
         spec_dims = make("push_door", cfg=load_config("push_door", overrides=["env.num_envs=2"])).exploration_spec().dims
         s = E.Snapshots(task="push_door", dims=spec_dims, n_state=5, pairs=(("hinge angle", "handle angle"),),
