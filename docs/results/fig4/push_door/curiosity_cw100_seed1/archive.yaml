@@ -1,0 +1,7 @@
+iterations: 647
+max_iterations: 1000
+finished: false
+final_success_last10: 0.8996
+torch_threads: 1
+mujoco_threads: 1
+checkpoint: model_600.pt
