@@ -14,7 +14,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 TOKEN = re.compile(r"(?<![\w/.<-])((?:docs|experiments|resources|benchmarks|tools)/[\w./{},*<>-]*[\w/}])")
 LINK = re.compile(r"\]\(([^)#\s]+)\)")
-OUTPUT_FLAGS = ("--video", "--out", "--rerun", "--record", "--run-dir", "--csv", "--save")
+OUTPUT_FLAGS = ("--video", "--out", "--rerun", "--record", "--run-dir", "--csv", "--save", "--archive")
 
 
 def _expand(token: str) -> list[str]:
@@ -30,7 +30,7 @@ def missing_paths(doc: Path) -> list[tuple[int, str]]:
     text = doc.read_text()
     found = []
     # files a command in this doc writes (a video that a later command reads) need not be in the tree
-    written = {m.group(1) for m in re.finditer(r"--(?:video|out|rerun) (\S+?)[`\s]", text)}
+    written = {m.group(1) for m in re.finditer(r"--(?:video|out|rerun|archive) (\S+?)[`\s]", text)}
     for m in TOKEN.finditer(text):
         before = text[max(0, m.start() - 12): m.start()].strip()
         after = text[m.end(): m.end() + 40]
