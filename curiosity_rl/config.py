@@ -222,7 +222,7 @@ def load_task_config(task: str, overlays: list[str | Path] = (), overrides: list
 # config without the key gets the old value here, so that resuming, playing or evaluating an old run keeps
 # its world (other new keys' defaults already keep the earlier behaviour).
 LEGACY_VALUES: dict[tuple[str, ...], Any] = {
-    ("env", "task", "door", "handle_standoff"): 0.035,  # issue 11 moved the lever to 0.06 m
+    ("env", "task", "door", "handle_standoff"): 0.035,  # the pull-door work moved the lever to 0.06 m
 }
 
 
@@ -247,7 +247,7 @@ def fill_legacy_values(saved: dict) -> list[str]:
     return filled
 
 
-# Settings that common.yaml held for every task until issue 13 moved them into the task that reads them
+# Settings that common.yaml held for every task until the task registry moved them into the task that reads them
 # (door.yaml, package.yaml), with their common.yaml default then. A run saved before carries the other
 # task's too (a door run: env.task.package, randomization.package_mass, weights.package_delivered: 0.0).
 MOVED_TO_TASK_FILES: dict[tuple[str, ...], Any] = {

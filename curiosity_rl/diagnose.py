@@ -80,7 +80,8 @@ class ContactReader:
 def collision_pairs(seen: set[tuple[str, str]], sensed: list[str]) -> list[tuple[str, str]]:
     """The contacts recomputed on the last state, plus (body, WITHIN_STEP) for each body whose contact sensor
     fired on the last step without a contact left at its end: the sensors are read before the step's last
-    substep is integrated, so a touch can be over by then (29% of the recipe's collision ends, issue 14)."""
+    substep is integrated, so a touch can be over by then (29% of the stand-up recipe's collision ends,
+    docs/results/standing.md)."""
     touching = {a for a, _ in seen}
     return sorted(seen | {(body, WITHIN_STEP) for body in sensed if body not in touching})
 

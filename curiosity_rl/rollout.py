@@ -51,7 +51,7 @@ def load_run_config(run_dir: str | Path) -> dict:
         raise RunError(f"{run_dir} is not a training run: it has no {CONFIG_FILE}")
     saved = yaml.safe_load(path.read_text())
     defaults = load_task_config(REGISTRY[task_of(saved)].config)
-    drop_moved_keys(saved, defaults, str(path))  # another task's settings, saved before issue 13
+    drop_moved_keys(saved, defaults, str(path))  # another task's settings, saved before the task registry
     fill_legacy_values(saved)
     return strict_merge(defaults, saved, str(path))
 

@@ -139,7 +139,7 @@ def check_run_dir(run_dir: Path, cfg: dict, resume: bool) -> Path | None:
     saved = yaml.safe_load(saved_path.read_text())
     dropped = drop_moved_keys(saved, cfg, str(saved_path))
     if dropped:
-        print(f"note: {run_dir} predates issue 13 and carries other tasks' settings at their defaults, "
+        print(f"note: {run_dir} predates the task registry and carries other tasks' settings at their defaults, "
               f"dropped: {dropped}")
     legacy = fill_legacy_values(saved)
     added = _fill_missing_keys(saved, cfg)

@@ -9,7 +9,7 @@ env:
   sim:
     backend: batch               # physics backend (curiosity_rl/envs/sim): batch = mujoco.batch on the CPU;
                                  # warp = MuJoCo Warp, cpu device only for now (pip install -e ".[gpu]")
-    timestep: 0.01               # physics at 100 Hz (docs/env.md "Physics cost"; 0.005 x 4 until issue 10:
+    timestep: 0.01               # physics at 100 Hz (docs/env.md "Physics cost"; 0.005 x 4 before the default CPU profile:
     decimation: 2                # experiments/ablations/physics_5ms.yaml); policy at 50 Hz
     nthread: 0                   # 0: all cores
     namespace: numpy             # arrays of the step path (envs/xp.py): numpy | torch (batch: torch.from_numpy

@@ -15,7 +15,7 @@ env:
       hooks: false
       success_range: [1.5, 2.1]  # rad, eq. (2)
       unlock_threshold: 0.45     # rad of handle press that unlatches the door
-      handle_standoff: 0.06      # m, door face to the lever's axis (0.035 until issue 11: no room for a hook)
+      handle_standoff: 0.06      # m, door face to the lever's axis (0.035 before the lever moved: no room for a hook)
   rewards:
     dense_hinge_clip: 1.8        # rad, clip of the dense hinge-angle term
     weights:

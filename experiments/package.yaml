@@ -20,7 +20,7 @@ env:
     package_unsupported: true    # A.1: the package must touch the table or a front wheel, except near the bin
     package_unsupported_grace_s: 0.0   # s it may stay unsupported before the episode ends (0: the paper's
                                  # instant check; experiments/ablations/package_support_grace.yaml: 0.1)
-    collision_parts: [base, hip, thigh]   # issue 12: a shank touching the world (package, table, bin, floor)
+    collision_parts: [base, hip, thigh]   # shank-contact penalty: a shank touching the world (package, table, bin, floor)
                                  # is penalised (part_contact) instead of ending the episode; with the doors'
                                  # scope seed 1 found 0-3% (its commonest terminating contact: a front shank
                                  # on the package), with this one 41% at iteration 1000 (docs/results/package.md)

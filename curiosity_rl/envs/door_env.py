@@ -221,7 +221,7 @@ class DoorEnv(LocoManipEnv):
 
     def _task_step_log(self, state: dict) -> dict:
         hinge = state["q_hinge"]
-        # How far doors are opened, short of success: a pull that stalls shows here first (issue 11).
+        # How far doors are opened, short of success: a pull that stalls shows here first (docs/results/pull_door.md).
         return {"Metrics/door_unlocked": mean(self.unlocked),
                 "Metrics/marker_visible": mean(self.visible["handle"]),
                 "Metrics/door_hinge_rad": mean(hinge),

@@ -1,4 +1,4 @@
-"""The array namespace of the env's step path (issue 13): numpy for the batch backend, torch for warp.
+"""The array namespace of the env's step path: numpy for the batch backend, torch for warp.
 
 Task code, rewards, observations and terminations write array code once, against the Python array API
 (https://data-apis.org/array-api/): `xp.any(x, axis=1)`, `xp.linalg.vector_norm`, `xp.concat`, `xp.astype`,

@@ -1,4 +1,4 @@
-# Issue 12, item 3: the package termination with a 0.1 s grace period. The episode ends once the package has
+# Package task: the package termination with a 0.1 s grace period. The episode ends once the package has
 # been unsupported (touching neither the table nor a front wheel, away from the bin) for more than 5
 # consecutive policy steps, instead of at the first. Evidence: with the termination off, seed 2's model_700
 # (sampled actions, 256 episodes) left the package unsupported 695 times; 71% of the first such stretches

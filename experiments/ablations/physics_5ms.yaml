@@ -1,4 +1,4 @@
-# The physics of the first release (until issue 10): 200 Hz physics, 4 substeps per 20 ms policy step,
+# The physics of the first release (before the default CPU profile): 200 Hz physics, 4 substeps per 20 ms policy step,
 # Newton 20 / 10 iterations. Every result in docs/results dated before 2026-12-14 was trained with it;
 # rerun one with --overlay experiments/ablations/physics_5ms.yaml.
 env:

@@ -1,4 +1,4 @@
-# Issue 14: the paper's spawn (four wheels, Table 3's joint deviation) reached through two training curricula
+# The paper's spawn (four wheels, Table 3's joint deviation) reached through two training curricula
 # (docs/results/standing.md). Iterations 0-800: resets start from the states of scripted stand-ups
 # (benchmarks/standup_probe.py --record), from the stood-up state back to the four-wheel spawn, half of them at
 # the earliest state of the window. Iterations 800-1400: the four-wheel spawn, its joint deviation growing

@@ -1,4 +1,4 @@
-# Issue 12: A.1's ramp waits until the task is learned (not in the paper, which starts it at iteration 1000).
+# Package task: A.1's ramp waits until the task is learned (not in the paper, which starts it at iteration 1000).
 # Evidence for trying it (docs/results/package.md section 5): the only package run that kept the task through
 # the ramp entered it at 41% training success (the default's seed 1); the runs that lost it (grace with and
 # without the termination penalty, seeds 2 and 3) entered it at 7-21%, and stood still or ended their episodes

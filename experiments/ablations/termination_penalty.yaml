@@ -1,4 +1,4 @@
-# Issue 12: a penalty on episodes that end early (legged_gym's termination term; not in the paper's Table 1).
+# Package task: a penalty on episodes that end early (legged_gym's termination term; not in the paper's Table 1).
 # Evidence for trying it: package runs whose task reward stays rare collapse into deliberate leg crossings
 # within ~0.1 s of the spawn once the intrinsic reward has faded, in the ramp (seeds 2 and 3) and even at the
 # discovery scale (grace + discovery only, seed 2, iteration ~1150): a leaning robot's steps cost about four

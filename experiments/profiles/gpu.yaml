@@ -1,5 +1,5 @@
 # The paper's scale on one GPU: 4096 envs, the physics on MuJoCo Warp (pip install -e ".[gpu]") and the env's
-# step path in torch on the same device (envs/xp.py), PPO on CUDA. Not yet run on a GPU here (issue 13).
+# step path in torch on the same device (envs/xp.py), PPO on CUDA. Not yet run on a GPU here.
 env:
   num_envs: 4096
   sim:
