@@ -19,9 +19,11 @@ File `<run>/exploration.npz` (rewritten atomically after each snapshot; ~1.5 KB 
                                digits: a hinge angle to 1e-3 rad, 100 times finer than the maps' bins)
   rnd_error  (S, M) float16    NaN in a run without RND
   rnd_iterations (R,) int64, rnd_params (R, P) float64   the packed RND modules (kept exact)
-  meta       JSON: task, dims (name, unit, lo, hi), n_state, pairs, every, samples, rnd (its config), and the
-             recorder's seed, rollout steps and env count, from which `draw_pairs` gives each snapshot's
-             (step, env) pairs again (format 1 stored them, and float32 samples: still read)
+  pair_source (S, 3) int64     per snapshot the recorder's (seed, rollout steps, env count), from which
+                               `draw_pairs` gives its (step, env) pairs again; -1 where unknown
+  steps, envs (S, M) int32     only where a snapshot's pairs are known but its source is not (read from a
+                               format 1 file, which stored the pairs, and float32 samples: still read)
+  meta       JSON: task, dims (name, unit, lo, hi), n_state, pairs, every, samples, rnd (its config)
 """
 
 from __future__ import annotations
@@ -81,9 +83,7 @@ class Snapshots:
     rnd_error: np.ndarray | None = None   # (S, M)
     rnd_iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     rnd_params: np.ndarray | None = None  # (R, P)
-    seed: int | None = None               # the recorder's: with num_steps and num_envs, the pairs again
-    num_steps: int | None = None
-    num_envs: int | None = None
+    pair_source: np.ndarray | None = None  # (S, 3): (seed, num_steps, num_envs) that drew the pairs, -1 unknown
 
     def __post_init__(self):
         width, m = len(self.dims), self.samples_per_snapshot
@@ -92,6 +92,8 @@ class Snapshots:
             self.steps = np.zeros((0, m), np.int32)
             self.envs = np.zeros((0, m), np.int32)
             self.rnd_error = np.zeros((0, m), np.float32)
+        if self.pair_source is None:
+            self.pair_source = np.full((len(self.iterations), 3), -1, np.int64)
         if self.rnd_params is None:
             self.rnd_params = np.zeros((0, 0), np.float64)
 
@@ -111,13 +113,19 @@ class Snapshots:
         dropped = int((~keep).sum())
         self.iterations, self.samples = self.iterations[keep], self.samples[keep]
         self.steps, self.envs, self.rnd_error = self.steps[keep], self.envs[keep], self.rnd_error[keep]
+        self.pair_source = self.pair_source[keep]
         keep_rnd = self.rnd_iterations < iteration
         self.rnd_iterations, self.rnd_params = self.rnd_iterations[keep_rnd], self.rnd_params[keep_rnd]
         return dropped
 
     def append(self, iteration: int, samples: np.ndarray, steps: np.ndarray, envs: np.ndarray,
-               rnd_error: np.ndarray, rnd_params: np.ndarray | None) -> None:
+               rnd_error: np.ndarray, rnd_params: np.ndarray | None,
+               source: tuple[int, int, int] | None = None) -> None:
+        """Add one snapshot; `source` is the (seed, num_steps, num_envs) whose `draw_pairs` gave `steps`
+        and `envs` (None: the pairs are stored as they are)."""
         self.iterations = np.append(self.iterations, np.int64(iteration))
+        row = np.array([source if source is not None else (-1, -1, -1)], np.int64)
+        self.pair_source = np.concatenate([self.pair_source, row])
         self.samples = np.concatenate([self.samples, samples[None].astype(np.float32)])
         self.steps = np.concatenate([self.steps, steps[None].astype(np.int32)])
         self.envs = np.concatenate([self.envs, envs[None].astype(np.int32)])
@@ -131,17 +139,31 @@ class Snapshots:
         return {"format": FORMAT_VERSION, "task": self.task, "n_state": self.n_state,
                 "dims": [[d.name, d.unit, d.lo, d.hi] for d in self.dims],
                 "pairs": [list(p) for p in self.pairs], "every": self.every,
-                "samples": self.samples_per_snapshot, "rnd": self.rnd,
-                "seed": self.seed, "num_steps": self.num_steps, "num_envs": self.num_envs}
+                "samples": self.samples_per_snapshot, "rnd": self.rnd}
+
+    def fill_sources(self, source: tuple[int, int, int]) -> int:
+        """Give the snapshots whose source is unknown `source`, with its pairs; returns how many. Only for a
+        resume, which continues the same run (train.py's resume check holds its seed, rollout length and
+        env count), so its earlier snapshots drew their pairs from the same source."""
+        unknown = np.flatnonzero(self.pair_source[:, 0] < 0)
+        for row in unknown:
+            seed, num_steps, num_envs = source
+            self.steps[row], self.envs[row] = draw_pairs(seed, int(self.iterations[row]), num_steps, num_envs,
+                                                         self.samples_per_snapshot)
+            self.pair_source[row] = source
+        return len(unknown)
 
     def save(self, path: str | Path) -> Path:
         """Write atomically (a temporary file replaced into place): a run's snapshots are never half-written."""
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp")
         with tmp.open("wb") as f:
+            # pairs drawn from a known source are regenerated on load; others are kept as they are
+            pairs = {"steps": self.steps, "envs": self.envs} if (self.pair_source[:, 0] < 0).any() else {}
             np.savez_compressed(f, meta=np.array(json.dumps(self.meta())), iterations=self.iterations,
                                 samples=self.samples.astype(STORED), rnd_error=self.rnd_error.astype(STORED),
-                                rnd_iterations=self.rnd_iterations, rnd_params=self.rnd_params)
+                                rnd_iterations=self.rnd_iterations, rnd_params=self.rnd_params,
+                                pair_source=self.pair_source, **pairs)
         os.replace(tmp, path)
         return path
 
@@ -171,18 +193,22 @@ def load(path: str | Path) -> Snapshots:
                                f"{list(READABLE_FORMATS)}")
     for key in ("samples", "rnd_error"):
         arrays[key] = arrays[key].astype(np.float32)
-    snapshots = Snapshots(task=meta["task"], dims=tuple(Dim(n, u, float(lo), float(hi)) for n, u, lo, hi in meta["dims"]),
-                          n_state=int(meta["n_state"]), pairs=tuple(tuple(p) for p in meta["pairs"]),
-                          every=int(meta["every"]), samples_per_snapshot=int(meta["samples"]), rnd=meta["rnd"],
-                          seed=meta.get("seed"), num_steps=meta.get("num_steps"), num_envs=meta.get("num_envs"),
-                          **arrays)
-    if "steps" not in arrays and snapshots.seed is not None:  # format 2: the pairs from the recorder's draws
-        drawn = [draw_pairs(snapshots.seed, it, snapshots.num_steps, snapshots.num_envs,
-                            snapshots.samples_per_snapshot) for it in snapshots.iterations]
-        m = snapshots.samples_per_snapshot
-        snapshots.steps = np.array([d[0] for d in drawn], np.int32).reshape(-1, m)
-        snapshots.envs = np.array([d[1] for d in drawn], np.int32).reshape(-1, m)
-    return snapshots
+    count, m = len(arrays["iterations"]), int(meta["samples"])
+    if "pair_source" not in arrays:  # format 1, or an early format 2 file with one source in its meta
+        known = all(meta.get(k) is not None for k in ("seed", "num_steps", "num_envs"))
+        source = [meta["seed"], meta["num_steps"], meta["num_envs"]] if known and "steps" not in arrays else [-1] * 3
+        arrays["pair_source"] = np.tile(np.array(source, np.int64), (count, 1))
+    stored = {key: arrays.pop(key).astype(np.int32) for key in ("steps", "envs") if key in arrays}
+    steps = stored.get("steps", np.full((count, m), -1, np.int32))
+    envs = stored.get("envs", np.full((count, m), -1, np.int32))
+    for row, (source, iteration) in enumerate(zip(arrays["pair_source"], arrays["iterations"])):
+        if source[0] >= 0:  # the pairs from the recorder's draws; -1 pairs where neither is known
+            seed, num_steps, num_envs = (int(v) for v in source)
+            steps[row], envs[row] = draw_pairs(seed, int(iteration), num_steps, num_envs, m)
+    return Snapshots(task=meta["task"], dims=tuple(Dim(n, u, float(lo), float(hi)) for n, u, lo, hi in meta["dims"]),
+                     n_state=int(meta["n_state"]), pairs=tuple(tuple(p) for p in meta["pairs"]),
+                     every=int(meta["every"]), samples_per_snapshot=m, rnd=meta["rnd"],
+                     steps=steps, envs=envs, **arrays)
 
 
 # ---------------------------------------------------------------------------------------------- RND modules
@@ -243,13 +269,14 @@ class ExplorationRecorder:
         samples = min(settings["samples"], self.num_steps * env.num_envs)
         rnd_meta = None if rnd is None else {**{k: v for k, v in rnd_cfg.items() if k != "weight_schedule"},
                                               "num_states": int(rnd.num_states)}
+        self.source = (self.seed, self.num_steps, int(env.num_envs))
         self.snapshots = Snapshots(task=env.env_cfg["task"]["name"], dims=spec.dims, n_state=len(spec.state),
-                                   pairs=spec.pairs, every=self.every, samples_per_snapshot=samples, rnd=rnd_meta,
-                                   seed=self.seed, num_steps=self.num_steps, num_envs=int(env.num_envs))
+                                   pairs=spec.pairs, every=self.every, samples_per_snapshot=samples, rnd=rnd_meta)
         self.dropped = 0  # snapshots after the checkpoint a resume continues from
         if self.path.is_file():  # a resumed run: keep what was logged up to the checkpoint
             self.snapshots = self._continued(load(self.path), self.path)
             self.dropped = self.snapshots.keep_before(start_iteration)
+            self.snapshots.fill_sources(self.source)
         elif fork_source is not None and (Path(fork_source) / EXPLORATION_FILE).is_file():
             self.snapshots = self._continued(load(Path(fork_source) / EXPLORATION_FILE), fork_source)
             self.snapshots.keep_before(start_iteration)
@@ -276,7 +303,6 @@ class ExplorationRecorder:
                 f"{[d.name for d in fresh.dims]}; keep run.exploration.samples as the run had it, or set "
                 f"run.exploration.enabled=false")
         previous.every, previous.rnd = fresh.every, fresh.rnd
-        previous.seed, previous.num_steps, previous.num_envs = fresh.seed, fresh.num_steps, fresh.num_envs
         return previous
 
     def _plan(self) -> None:
@@ -317,7 +343,7 @@ class ExplorationRecorder:
         if pending is not None and iteration == self.iteration:
             keep_rnd = self.rnd is not None and iteration % (self.every * self.rnd_every) == 0
             self.snapshots.append(iteration, pending["samples"], pending["steps"], pending["envs"],
-                                  pending["rnd_error"], pack_rnd(self.rnd) if keep_rnd else None)
+                                  pending["rnd_error"], pack_rnd(self.rnd) if keep_rnd else None, self.source)
             self.snapshots.save(self.path)
         self.iteration, self.step = iteration + 1, 0
         self._plan()

@@ -118,6 +118,30 @@ class TestContinuation:
         np.testing.assert_array_equal(resumed.envs, straight.envs)
         np.testing.assert_array_equal(resumed.samples[:4], straight.samples[:4])
 
+    def test_resume_over_snapshots_whose_pairs_source_is_unknown(self, tmp_path):
+        """A format 1 file rewritten before the pairs' source was kept (archived grid runs): a resume gives
+        its snapshots the run's source and goes on."""
+        import json
+        run = tmp_path / "push_door" / "curiosity_cw100_seed0"
+        assert _train(tmp_path, "--task", "push_door", "--max-iterations", "4", *_every(1),
+                      "--set", "train.save_interval=2") == 0
+        straight = E.load(run)
+        with np.load(run / E.EXPLORATION_FILE) as data:
+            arrays = {k: data[k] for k in data.files if k != "pair_source"}
+        meta = json.loads(str(arrays["meta"]))
+        arrays["meta"] = np.array(json.dumps({**meta, "seed": None, "num_steps": None, "num_envs": None}))
+        np.savez_compressed(run / E.EXPLORATION_FILE, **arrays)
+        assert (E.load(run).steps == -1).all()
+        for p in run.glob("model_*.pt"):
+            if p.name != "model_2.pt":
+                p.unlink()
+        assert _train(tmp_path, "--task", "push_door", "--max-iterations", "4", *_every(1),
+                      "--set", "train.save_interval=2", "--resume") == 0
+        resumed = E.load(run)
+        np.testing.assert_array_equal(resumed.iterations, np.arange(4))
+        np.testing.assert_array_equal(resumed.steps, straight.steps)
+        np.testing.assert_array_equal(resumed.envs, straight.envs)
+
     def test_fork_copies_the_snapshots_up_to_its_iteration(self, tmp_path):
         src = tmp_path / "push_door" / "curiosity_cw100_seed0"
         assert _train(tmp_path, "--task", "push_door", "--max-iterations", "4", *_every(1)) == 0
@@ -158,14 +182,20 @@ class TestFileAndSettings:
                             rnd_iterations=np.zeros(0, np.int64), rnd_params=np.zeros((0, 0)))
         old = E.load(tmp_path / "v1.npz")
         assert old.samples.dtype == np.float32 and old.samples[0, 0, 0] == np.float32(0.123456789)
-        new = E.Snapshots(task="t", dims=old.dims, n_state=2, pairs=old.pairs, every=20, samples_per_snapshot=3,
-                          rnd=None, seed=7, num_steps=4, num_envs=2)
         steps, envs = E.draw_pairs(7, 40, 4, 2, 3)
-        new.append(40, np.full((3, 2), 0.123456789), steps, envs, np.full(3, 0.5), None)
-        back = E.load(new.save(tmp_path / "v2.npz"))
-        np.testing.assert_array_equal(back.envs[0], envs)
-        np.testing.assert_array_equal(back.steps[0], steps)
-        assert abs(back.samples[0, 0, 0] - 0.123456789) < 1e-4  # float16 on disk: 3 significant digits
+        old.append(40, np.full((3, 2), 0.123456789), steps, envs, np.full(3, 0.5), None, source=(7, 4, 2))
+        back = E.load(old.save(tmp_path / "v2.npz"))  # one snapshot of format 1, one recorded now
+        np.testing.assert_array_equal(back.envs, [[0, 1, 2], envs])
+        np.testing.assert_array_equal(back.steps, [[0, 0, 0], steps])
+        np.testing.assert_array_equal(back.pair_source, [[-1, -1, -1], [7, 4, 2]])
+        assert abs(back.samples[1, 0, 0] - 0.123456789) < 1e-4  # float16 on disk: 3 significant digits
+        only_drawn = E.load(back.save(tmp_path / "v2b.npz"))
+        only_drawn.keep_before(40)
+        assert only_drawn.fill_sources((7, 4, 2)) == 1
+        only_drawn.append(40, np.zeros((3, 2)), steps, envs, np.zeros(3), None, source=(7, 4, 2))
+        with np.load(only_drawn.save(tmp_path / "v2c.npz")) as data:
+            assert "steps" not in data.files  # every source known: the pairs are not stored
+        np.testing.assert_array_equal(E.load(tmp_path / "v2c.npz").steps[0], E.draw_pairs(7, 0, 4, 2, 3)[0])
 
     def test_round_trip_and_refusals(self, tmp_path):
         spec_dims = make("push_door", cfg=load_config("push_door", overrides=["env.num_envs=2"])).exploration_spec().dims
