@@ -187,8 +187,17 @@ def _grid(plt, rows: int, cols: int, title: str):
 
 
 def _save(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=100)
+    """A 256-colour palette PNG: a third of the size of matplotlib's RGBA one, and no visible difference
+    on these maps (docs and grid archives keep many of them)."""
+    from io import BytesIO
+
+    from PIL import Image
+
+    buffer = BytesIO()
+    fig.savefig(buffer, dpi=100, format="png")
     _pyplot().close(fig)
+    buffer.seek(0)
+    Image.open(buffer).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(path, optimize=True)
     return path
 
 
