@@ -18,7 +18,7 @@ Three pictures, one row per 2-D pair of dimensions (default: the task's `pairs`;
       without RND (sparse, dense reward) has none.
   coverage_<task>.png  How much of each pair's ranges the run had reached: the share of a 20 x 20 grid
       over the ranges visited by the samples up to each snapshot, one line per run (all runs of a task in
-      one figure).
+      one figure); coverage_<task>.csv holds the same curves as numbers.
 
 The PNGs go to --out (default <run>/explore/ for a single run; required for several); their paths are
 printed. Bad input (a directory without snapshots, an unknown dim, a malformed option) writes nothing and
@@ -309,7 +309,24 @@ def draw(runs: list[Run], out: Path, stages: int | None, edges: list[int] | None
                 emit(draw_novelty(run, pairs, bins, out / f"{run.stem}_novelty.png"))
     for task, task_runs in by_task(runs).items():
         emit(draw_coverage(task, task_runs, out / f"coverage_{task}.png"))
+        emit(write_coverage(task_runs, out / f"coverage_{task}.csv"))
     return written
+
+
+def write_coverage(runs: list[Run], path: Path) -> Path:
+    """The coverage curves as numbers: one row per run and snapshot, one column per pair."""
+    import csv
+
+    pairs = runs[0].pairs
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["run", "iteration"] + [f"{a} : {b}" for a, b in pairs])
+        for run in runs:
+            curves = [maps.coverage_curve(run.values(a), run.values(b), run.limits(a), run.limits(b))
+                      for a, b in pairs]
+            for row, iteration in enumerate(run.snapshots.iterations):
+                writer.writerow([run.name, int(iteration)] + [f"{c[row]:.4f}" for c in curves])
+    return path
 
 
 # ---------------------------------------------------------------------------------------------- command

@@ -155,7 +155,7 @@ def test_one_run_draws_three_pictures_into_its_explore_folder(runs, capsys):
     assert _pngs(out) == names
     assert all((out / n).read_bytes()[:4] == PNG for n in names)
     printed = capsys.readouterr().out.split()
-    assert sorted(printed) == sorted(str(out / n) for n in names)
+    assert sorted(printed) == sorted(str(out / n) for n in names + ["coverage_push_door.csv"])
 
 
 def test_several_runs_share_a_coverage_figure_and_sparse_has_no_novelty(runs, tmp_path, capsys):
@@ -165,6 +165,15 @@ def test_several_runs_share_a_coverage_figure_and_sparse_has_no_novelty(runs, tm
     assert _pngs(out) == ["coverage_push_door.png", "push_door_curiosity_cw100_seed0_novelty.png",
                           "push_door_curiosity_cw100_seed0_visitation.png", "push_door_sparse_seed0_visitation.png"]
     assert f"{runs[1]}: no RND in this run" in capsys.readouterr().out
+    import csv
+    rows = list(csv.DictReader((out / "coverage_push_door.csv").open()))
+    for path in runs:
+        run = X.load_run(path)
+        mine = [r for r in rows if r["run"] == run.name]
+        assert [int(r["iteration"]) for r in mine] == list(run.snapshots.iterations)
+        curve = maps.coverage_curve(run.values("hinge angle"), run.values("handle velocity"),
+                                    run.limits("hinge angle"), run.limits("handle velocity"))
+        np.testing.assert_allclose([float(r["hinge angle : handle velocity"]) for r in mine], curve, atol=1e-4)
 
 
 def test_checkpoints_take_packed_modules_else_model_files(runs):
