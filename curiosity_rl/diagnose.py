@@ -31,6 +31,7 @@ import numpy as np
 
 from curiosity_rl.envs import constants as C
 from curiosity_rl.evaluate import write_csv
+from curiosity_rl.figures import save_figure
 
 WHEEL_BODIES = set(C.WHEEL_BODIES)
 WITHIN_STEP = "within_step"  # partner of a sensed contact that the episode's last state no longer holds
@@ -233,8 +234,7 @@ def plot_hinge(recorder: EpisodeRecorder, path: Path, title: str) -> None:
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    save_figure(fig, path, dpi=130)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from curiosity_rl.envs.ood import Sweep
+from curiosity_rl.figures import save_figure
 from curiosity_rl.envs.registry import REGISTRY, ood_sweeps, tasks_accepting
 
 Z_95 = 1.959964
@@ -144,8 +145,7 @@ def plot_sweep(path: Path, sweep: Sweep, rows: list[dict], title: str) -> None:
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    save_figure(fig, path, dpi=130)
 
 
 def evaluate(args: argparse.Namespace) -> list[dict]:

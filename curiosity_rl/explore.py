@@ -40,6 +40,7 @@ import torch
 from curiosity_rl import exploration_maps as maps
 from curiosity_rl.csv_logging import metrics_file, read_metrics
 from curiosity_rl.exploration import ExplorationError, Snapshots, load, unpack_rnd
+from curiosity_rl.figures import save_figure
 
 DEFAULT_STAGES = 4
 DEFAULT_NOVELTY_PANELS = 4
@@ -187,18 +188,7 @@ def _grid(plt, rows: int, cols: int, title: str):
 
 
 def _save(fig, path: Path) -> Path:
-    """A 256-colour palette PNG: a third of the size of matplotlib's RGBA one, and no visible difference
-    on these maps (docs and grid archives keep many of them)."""
-    from io import BytesIO
-
-    from PIL import Image
-
-    buffer = BytesIO()
-    fig.savefig(buffer, dpi=100, format="png")
-    _pyplot().close(fig)
-    buffer.seek(0)
-    Image.open(buffer).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(path, optimize=True)
-    return path
+    return save_figure(fig, path, dpi=100)
 
 
 def draw_visitation(run: Run, stages: list[maps.Stage], bins: int, path: Path) -> Path:

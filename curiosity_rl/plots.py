@@ -17,6 +17,7 @@ import numpy as np
 
 from curiosity_rl.csv_logging import METRICS_ARCHIVE, METRICS_FILE, metrics_file, read_metrics
 from curiosity_rl.envs.registry import task_reward_columns
+from curiosity_rl.figures import save_figure
 
 # A run's task reward: the first of the registered tasks' task-group reward terms its metrics hold.
 TASK_REWARD_COLUMNS = task_reward_columns()
@@ -80,8 +81,7 @@ def plot_runs(run_dirs: list[Path], out: Path, title: str = "") -> Path:
         fig.suptitle(title)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    save_figure(fig, out, dpi=120)
     return out
 
 

@@ -31,6 +31,7 @@ import numpy as np
 import yaml
 
 from curiosity_rl.csv_logging import find_metrics, metrics_file, read_metrics
+from curiosity_rl.figures import save_figure
 from curiosity_rl.run_dir import CONFIG_FILE
 from curiosity_rl.envs.registry import REGISTRY, paper_result, task_reward_columns
 
@@ -205,8 +206,7 @@ def _task_panels(rows: list[dict]):
 
 def _save(fig, path: Path) -> None:
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    _plt().close(fig)
+    save_figure(fig, path, dpi=130)
 
 
 def plot_fig4(rows: list[dict], path: Path) -> None:

@@ -50,9 +50,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    from PIL import Image
+    from curiosity_rl.figures import save_array
 
-    Image.fromarray(strip).save(args.out)
+    save_array(strip, args.out)
     print(f"written: {args.out} ({strip.shape[1]} x {strip.shape[0]})")
     return 0
 
