@@ -70,7 +70,7 @@ def trailing_mean(values: list[float], k: int = SMOOTH) -> list[float]:
 
 def milestones(metrics: Path) -> dict:
     """Iterations logged, seconds per iteration, and (iteration, minutes) of each level's first reach."""
-    found = metrics_file(metrics.parent)  # plain, or archived as metrics.csv.xz
+    found = metrics_file(metrics.parent)  # plain, or archived (metrics.columns.xz, metrics.csv.xz)
     rows = read_metrics(found) if found is not None else []
     result = {"iterations": len(rows), "s_per_it": float("nan"), "wall_min": float("nan")}
     if not rows:

@@ -13,16 +13,20 @@ import datetime
 import io
 import lzma
 import os
-import shutil
 import time
 from pathlib import Path
 
 from rsl_rl.utils.log_writer import LogWriter
 from rsl_rl.utils.logger import Logger
 
+from curiosity_rl import metrics_columns
+
 FIXED_COLUMNS = ("iteration", "env_steps", "wall_s")
 METRICS_FILE = "metrics.csv"
-METRICS_ARCHIVE = "metrics.csv.xz"  # an archived run's metrics, compressed losslessly (compress_metrics)
+METRICS_ARCHIVE = "metrics.columns.xz"  # an archived run's metrics, column-wise and lossless (metrics_columns.py)
+TEXT_ARCHIVE = "metrics.csv.xz"  # the CSV text xz-compressed: older archives, and tables the columns cannot keep
+ARCHIVE_NAMES = (METRICS_ARCHIVE, TEXT_ARCHIVE)
+METRICS_NAMES = (METRICS_FILE, *ARCHIVE_NAMES)  # every name a run's metrics may have
 
 
 class CsvLogWriter(LogWriter):
@@ -97,15 +101,18 @@ class CsvLogWriter(LogWriter):
 
 
 def _resolved(path: str | Path) -> Path:
-    """`path`, or for a `metrics.csv` that is absent its archived `metrics.csv.xz` where that exists."""
+    """`path`, or for a `metrics.csv` that is absent its archive (metrics.columns.xz, metrics.csv.xz) where
+    there is one."""
     path = Path(path)
-    if not path.exists() and path.name == METRICS_FILE and (path.parent / METRICS_ARCHIVE).exists():
-        return path.parent / METRICS_ARCHIVE
+    if not path.exists() and path.name == METRICS_FILE:
+        for name in ARCHIVE_NAMES:
+            if (path.parent / name).exists():
+                return path.parent / name
     return path
 
 
 def metrics_file(run_dir: str | Path) -> Path | None:
-    """A run's metrics: `metrics.csv` while it trains, `metrics.csv.xz` once archived; None if neither."""
+    """A run's metrics: `metrics.csv` while it trains, its archive once archived; None if neither."""
     path = _resolved(Path(run_dir) / METRICS_FILE)
     return path if path.exists() else None
 
@@ -113,26 +120,48 @@ def metrics_file(run_dir: str | Path) -> Path | None:
 def find_metrics(root: str | Path) -> list[Path]:
     """Every run directory under `root` (itself included) holding metrics, plain or archived, sorted."""
     root = Path(root)
-    found = {p.parent for name in (METRICS_FILE, METRICS_ARCHIVE) for p in root.rglob(name)}
+    found = {p.parent for name in METRICS_NAMES for p in root.rglob(name)}
     return sorted(found)
 
 
-def read_metrics(path: str | Path) -> list[dict]:
-    """Rows of a metrics.csv (or of its lossless archive metrics.csv.xz) as dicts of strings."""
+def metrics_text(path: str | Path) -> str:
+    """The CSV text of a metrics.csv or of either archive (byte for byte the text that was archived)."""
     path = _resolved(path)
-    opener = lzma.open if path.suffix == ".xz" else open
-    with opener(path, "rt", newline="") as f:
-        return list(csv.DictReader(f))
+    if path.name.endswith(".columns.xz"):
+        return metrics_columns.decode(path.read_bytes())
+    if path.suffix == ".xz":
+        with lzma.open(path, "rt", newline="") as f:
+            return f.read()
+    with path.open(newline="") as f:
+        return f.read()
+
+
+def read_metrics(path: str | Path) -> list[dict]:
+    """Rows of a metrics.csv (or of its lossless archive) as dicts of strings."""
+    return list(csv.DictReader(io.StringIO(metrics_text(path), newline="")))
+
+
+def write_metrics_archive(text: str, run_dir: str | Path) -> Path:
+    """Write `text` (a metrics.csv's) as the run's archive, column-wise where the columns keep it exactly,
+    else as xz-compressed text; an archive of the other name is removed. Returns the archive."""
+    run_dir = Path(run_dir)
+    try:
+        target, blob = run_dir / METRICS_ARCHIVE, metrics_columns.encode(text)
+    except metrics_columns.CodecError:
+        target, blob = run_dir / TEXT_ARCHIVE, lzma.compress(text.encode("utf-8"), preset=metrics_columns.PRESET)
+    tmp = target.with_name(target.name + ".tmp")
+    tmp.write_bytes(blob)
+    os.replace(tmp, target)
+    for name in ARCHIVE_NAMES:
+        if name != target.name:
+            (run_dir / name).unlink(missing_ok=True)
+    return target
 
 
 def compress_metrics(run_dir: str | Path) -> Path:
-    """Replace a run's metrics.csv by metrics.csv.xz (lossless; the archive's form); returns the archive."""
-    run_dir = Path(run_dir)
-    source, target = run_dir / METRICS_FILE, run_dir / METRICS_ARCHIVE
-    tmp = target.with_name(target.name + ".tmp")
-    with source.open("rb") as f, lzma.open(tmp, "wb", preset=9 | lzma.PRESET_EXTREME) as out:
-        shutil.copyfileobj(f, out)
-    os.replace(tmp, target)
+    """Replace a run's metrics.csv by its lossless archive (the archive's form); returns the archive."""
+    source = Path(run_dir) / METRICS_FILE
+    target = write_metrics_archive(metrics_text(source), run_dir)
     source.unlink()
     return target
 
@@ -140,12 +169,13 @@ def compress_metrics(run_dir: str | Path) -> Path:
 def inflate_metrics(run_dir: str | Path) -> Path:
     """Give an archived run a plain metrics.csv again (train.py appends to it on --resume)."""
     run_dir = Path(run_dir)
-    source, target = run_dir / METRICS_ARCHIVE, run_dir / METRICS_FILE
-    if target.exists() or not source.exists():
+    target = run_dir / METRICS_FILE
+    source = metrics_file(run_dir)
+    if target.exists() or source is None:
         return target
     tmp = target.with_name(target.name + ".tmp")
-    with lzma.open(source, "rb") as f, tmp.open("wb") as out:
-        shutil.copyfileobj(f, out)
+    with tmp.open("w", newline="") as f:
+        f.write(metrics_text(source))
     os.replace(tmp, target)
     source.unlink()
     return target
@@ -157,11 +187,9 @@ def copy_metrics_upto(source_run: str | Path, target_run: str | Path, iteration:
     source = metrics_file(source_run)
     if source is None:
         return False
-    opener = lzma.open if source.suffix == ".xz" else open
-    with opener(source, "rt", newline="") as f:
-        reader = csv.DictReader(f)
-        columns = list(reader.fieldnames or FIXED_COLUMNS)
-        rows = [r for r in reader if int(float(r["iteration"])) <= iteration]
+    reader = csv.DictReader(io.StringIO(metrics_text(source), newline=""))
+    columns = list(reader.fieldnames or FIXED_COLUMNS)
+    rows = [r for r in reader if int(float(r["iteration"])) <= iteration]
     writer = CsvLogWriter(str(target_run))
     writer.columns = columns
     writer._replace_rows(rows)

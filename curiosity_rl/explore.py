@@ -80,7 +80,7 @@ def load_run(path: str | Path) -> Run:
     snapshots = load(path)
     if len(snapshots.iterations) == 0:
         raise ExplorationError(f"{path}: its exploration file holds no snapshots yet")
-    metrics = metrics_file(path)  # metrics.csv, or metrics.csv.xz in an archive
+    metrics = metrics_file(path)  # metrics.csv, or its archive (metrics.columns.xz)
     return Run(path, snapshots, read_metrics(metrics) if metrics is not None else [])
 
 

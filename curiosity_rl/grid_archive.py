@@ -2,7 +2,7 @@
 `python -m curiosity_rl.grid_archive save --runs runs/fig4 --archive docs/results/fig4` and `restore`.
 
 The archive has ablate's layout (`<task>/<run>/`, the RND ablations under `rnd_ablations/<name>/<task>/<run>/`
-likewise) and keeps per run: config.yaml, metrics.csv.xz (lossless), exploration.npz, fork.yaml where there is
+likewise) and keeps per run: config.yaml, metrics.columns.xz (lossless), exploration.npz, fork.yaml where there is
 one, and archive.yaml (iterations, budget, thread counts, whether it finished, the checkpoint kept). An
 unfinished run keeps its last checkpoint only, so that `train --resume` continues it; of the finished runs
 only the best of each task and formulation (final success, the mean of the last 10 iterations) keeps its
@@ -25,8 +25,8 @@ from pathlib import Path
 import yaml
 
 from curiosity_rl import run_dir as R
-from curiosity_rl.csv_logging import METRICS_ARCHIVE, METRICS_FILE, compress_metrics, inflate_metrics, metrics_file, \
-    read_metrics
+from curiosity_rl.csv_logging import METRICS_NAMES, inflate_metrics, metrics_file, metrics_text, read_metrics, \
+    write_metrics_archive
 from curiosity_rl import exploration
 from curiosity_rl.exploration import EXPLORATION_FILE
 
@@ -73,7 +73,7 @@ def runs_under(root: Path) -> list[RunState]:
     """Every run directory (config.yaml + metrics) under `root`, sorted."""
     if not root.is_dir():
         raise ArchiveError(f"{root} is not a directory of runs")
-    found = {p.parent for name in (METRICS_FILE, METRICS_ARCHIVE) for p in root.rglob(name)}
+    found = {p.parent for name in METRICS_NAMES for p in root.rglob(name)}
     return [s for run in sorted(found) if (s := _state(run, root)) is not None]
 
 
@@ -115,10 +115,7 @@ def _save_run(s: RunState, target: Path, keep_final: bool) -> str:
             exploration.load(s.path / name).save(target / name)  # in the current, compact format
         elif (s.path / name).is_file():
             shutil.copy2(s.path / name, target / name)
-    source = metrics_file(s.path)
-    shutil.copyfile(source, target / source.name)
-    if source.name == METRICS_FILE:
-        compress_metrics(target)  # the archive keeps metrics.csv.xz only
+    write_metrics_archive(metrics_text(metrics_file(s.path)), target)  # lossless, column-wise
     latest = R.latest_checkpoint(s.path)
     keep = latest if latest is not None and (not s.finished or keep_final) else None
     for _, old in R.checkpoints(target):

@@ -114,7 +114,7 @@ def train(args: argparse.Namespace) -> Path:
                                        fork_source=Path(args.fork_from).parent if fork is not None else None)
     if rank.writes:
         if args.resume:
-            inflate_metrics(run_dir)  # an archived run (metrics.csv.xz) appends to a plain file again
+            inflate_metrics(run_dir)  # an archived run (metrics.columns.xz) appends to a plain file again
         R.write_config(run_dir, cfg)
         if recorder is not None:
             recorder.write_initial()

@@ -22,7 +22,7 @@ class TestArchive:
         out, archive = tmp_path / "runs", tmp_path / "archive"
         assert A.main(_grid(out, "--rewards", "sparse", "--seeds", "1-2", "--archive", str(archive))) == 0
         for seed in (1, 2):
-            assert (archive / "push_door" / f"sparse_seed{seed}" / "metrics.csv.xz").is_file()
+            assert (archive / "push_door" / f"sparse_seed{seed}" / "metrics.columns.xz").is_file()
         fresh = tmp_path / "fresh"  # a fresh clone: only the archive is there
         capsys.readouterr()
         assert A.main(_grid(fresh, "--rewards", "sparse", "--seeds", "1-2", "--archive", str(archive))) == 0

@@ -44,14 +44,14 @@ class TestSave:
         sparse1, sparse2 = (archive / "push_door" / f"sparse_seed{s}" for s in (1, 2))
         stopped = archive / "push_door" / "curiosity_cw100_seed1"
         for run in (sparse1, sparse2, stopped):
-            assert {p.name for p in run.iterdir()} >= {"config.yaml", "metrics.csv.xz", "exploration.npz", "archive.yaml"}
+            assert {p.name for p in run.iterdir()} >= {"config.yaml", "metrics.columns.xz", "exploration.npz", "archive.yaml"}
             assert not (run / "metrics.csv").exists()
         # the unfinished run keeps its last checkpoint; of the finished sparse seeds only the best keeps one
         assert [p.name for p in stopped.glob("model_*.pt")] == ["model_1.pt"]
         assert len(list(sparse1.glob("model_*.pt"))) + len(list(sparse2.glob("model_*.pt"))) == 1
         progress = (archive / "progress.md").read_text()
         assert "push_door/curiosity_cw100_seed1 | 2 / 4 (unfinished)" in progress and "| 1 / 1 |" in progress
-        assert read_metrics(stopped / "metrics.csv.xz") == read_metrics(grid / "push_door" / "curiosity_cw100_seed1" / "metrics.csv")
+        assert read_metrics(stopped / "metrics.columns.xz") == read_metrics(grid / "push_door" / "curiosity_cw100_seed1" / "metrics.csv")
 
     def test_refusals(self, grid, tmp_path):
         (tmp_path / "file").write_text("")
@@ -96,7 +96,7 @@ class TestRestore:
         # and saving it again moves the archive on, keeping only its newest checkpoint
         G.save(here, archive)
         archived = archive / "push_door" / "curiosity_cw100_seed1"
-        assert len(read_metrics(archived / "metrics.csv.xz")) == 3
+        assert len(read_metrics(archived / "metrics.columns.xz")) == 3
         assert [p.name for p in archived.glob("model_*.pt")] == ["model_2.pt"]
 
 
