@@ -6,7 +6,10 @@ fixed numbers of steps, jumps of the learning iteration (`set_learning_iteration
 gated schedule) and the training switch (`activate_spawn_curriculum`). Short iterations (train.num_steps_per_env)
 and short windows let the schedule's ramp, the demo window, the deviation ramps and rise practice all move
 within a few hundred steps. At every step it hashes (sha256 over the raw bytes) the observations of every group,
-rewards, dones, time-outs, the `extras["log"]` values (Perf/ timings left out) and the curriculum state.
+rewards, dones, time-outs and the curriculum state. The `extras["log"]` values (Perf/ timings left out) are means
+over envs, whose last bits depend on the CPU's vector width (numpy's summation order: the same code gives other
+digests on an AVX-512 machine than where they were recorded), so they are kept as two sums per key over the
+steps (plain, and weighted by the step number) and compared to a relative 1e-6.
 
     python tests/curriculum_fingerprints.py --record tests/data/curriculum_fingerprints.json
     python tests/curriculum_fingerprints.py --check tests/data/curriculum_fingerprints.json [--case NAME ...]
@@ -28,7 +31,8 @@ import torch  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_FILE = REPO / "tests" / "data" / "curriculum_fingerprints.json"
-CHANNELS = ("obs", "rewards", "dones", "time_outs", "log", "curriculum")
+CHANNELS = ("obs", "rewards", "dones", "time_outs", "curriculum")  # compared bit for bit
+LOG_RTOL, LOG_ATOL = 1e-6, 1e-9  # the logged means: to a relative 1e-6 (float32 sums differ in the last bits)
 CHECKPOINT_EVERY = 50  # steps between recorded running digests: where a mismatch starts, roughly
 
 # Every case: one thread, 8 policy steps per learning iteration, 2 s episodes (100 steps) so resets come often.
@@ -111,6 +115,13 @@ class Fingerprint:
         self.total = hashlib.sha256()
         self.checkpoints: dict[str, str] = {}
         self.steps = 0
+        self.log: dict[str, list[float]] = {}  # key -> [sum of values, sum of step * value]
+
+    def add_logged(self, key: str, value) -> None:
+        sums = self.log.setdefault(key, [0.0, 0.0])
+        value = float("nan") if value is None else float(value)
+        sums[0] += value
+        sums[1] += (self.steps + 1) * value
 
     def add(self, channel: str, data: bytes) -> None:
         self.channels[channel].update(data)
@@ -123,7 +134,7 @@ class Fingerprint:
 
     def result(self) -> dict:
         return {"steps": self.steps, "total": self.total.hexdigest(), "checkpoints": self.checkpoints,
-                **{name: h.hexdigest() for name, h in self.channels.items()}}
+                **{name: h.hexdigest() for name, h in self.channels.items()}, "log": self.log}
 
 
 def raw(value) -> bytes:
@@ -176,7 +187,7 @@ def add_step(fp: Fingerprint, env, obs, rewards, dones, extras) -> None:
     fp.add("time_outs", raw(extras["time_outs"]))
     for key in sorted(extras["log"]):
         if not key.startswith("Perf/"):  # wall-clock timings
-            fp.add("log", key.encode() + number(extras["log"][key]))
+            fp.add_logged(key, extras["log"][key])
     add_state(fp, env)
     fp.end_step()
 
@@ -236,6 +247,13 @@ def main(argv=None) -> int:
     return report(json.loads(Path(args.check).read_text()), results)
 
 
+def logged_differences(want: dict, got: dict) -> list[str]:
+    """Logged keys whose sums differ beyond the tolerance (or that only one side logs)."""
+    keys = sorted(set(want) | set(got))
+    return [k for k in keys if k not in want or k not in got or
+            not np.allclose(want[k], got[k], rtol=LOG_RTOL, atol=LOG_ATOL, equal_nan=True)]
+
+
 def report(expected: dict, results: dict) -> int:
     """Print which cases and channels differ from the recording; 0 when every case is identical."""
     differing = []
@@ -245,10 +263,11 @@ def report(expected: dict, results: dict) -> int:
             differing.append(name)
             print(f"DIFF {name}: not in the recording")
             continue
-        if got == want:
+        log_keys = logged_differences(want["log"], got["log"])
+        if all(got[c] == want[c] for c in ("steps", "total", *CHANNELS)) and not log_keys:
             continue
         differing.append(name)
-        channels = [c for c in CHANNELS if got[c] != want[c]]
+        channels = [c for c in CHANNELS if got[c] != want[c]] + ([f"log {log_keys[:4]}"] if log_keys else [])
         first = next((s for s in sorted(want["checkpoints"], key=int)
                       if got["checkpoints"].get(s) != want["checkpoints"][s]), "end")
         print(f"DIFF {name}: channels {channels}, differing by step {first} (running digests every {CHECKPOINT_EVERY})")

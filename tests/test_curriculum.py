@@ -1,4 +1,5 @@
-"""The env's curricula (envs/curriculum.py): bit-identical to the recorded fingerprints, and the pieces against
+"""The env's curricula (envs/curriculum.py): bit-identical to the recorded fingerprints (the logged means to a
+relative 1e-6: their last bits depend on the CPU), and the pieces against
 hand-computed values."""
 
 from __future__ import annotations
