@@ -7,9 +7,10 @@ gated schedule) and the training switch (`activate_spawn_curriculum`). Short ite
 and short windows let the schedule's ramp, the demo window, the deviation ramps and rise practice all move
 within a few hundred steps. At every step it hashes (sha256 over the raw bytes) the observations of every group,
 rewards, dones, time-outs and the curriculum state. The `extras["log"]` values (Perf/ timings left out) are means
-over envs, whose last bits depend on the CPU's vector width (numpy's summation order: the same code gives other
-digests on an AVX-512 machine than where they were recorded), so they are kept as two sums per key over the
-steps (plain, and weighted by the step number) and compared to a relative 1e-6.
+over envs, whose last bits depend on the machine (numpy's summation order follows the CPU's vector width and
+numpy's build: the recording's own code gave other digests of them on a later machine, every other channel
+identical), so they are kept as two sums per key over the steps (plain, and weighted by the step number) and
+compared to a relative 1e-6.
 
     python tests/curriculum_fingerprints.py --record tests/data/curriculum_fingerprints.json
     python tests/curriculum_fingerprints.py --check tests/data/curriculum_fingerprints.json [--case NAME ...]
