@@ -1,7 +1,7 @@
-iterations: 647
+iterations: 1000
 max_iterations: 1000
-finished: false
-final_success_last10: 0.8996
+finished: true
+final_success_last10: 0.9446
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_600.pt
+checkpoint: model_999.pt

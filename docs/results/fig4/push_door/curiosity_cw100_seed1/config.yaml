@@ -202,6 +202,7 @@ schedule:
   ramp_start_success: null
   ramp_start_window: 10
 train:
+  critic_obs: critic
   num_steps_per_env: 24
   save_interval: 100
   check_for_nan: true
