@@ -98,6 +98,7 @@ def train(args: argparse.Namespace) -> Path:
     env = make(args.task, cfg=cfg, device=env_device)
     train_cfg = R.runner_cfg(cfg)
     runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=device)  # its logger is replaced below
+    save_atomically(runner)
     if checkpoint is not None:  # loaded before anything is written: networks of other shapes are refused here
         R.check_checkpoint_readable(checkpoint)
         try:
@@ -167,6 +168,20 @@ def train(args: argparse.Namespace) -> Path:
     return run_dir
 
 
+def save_atomically(runner) -> None:
+    """Make the runner's saves write `<path>.tmp` and rename it into place: rsl_rl writes its periodic
+    model_<it>.pt in place, and a kill mid-write would leave a truncated file as the run's latest checkpoint,
+    which --resume would then refuse as corrupt."""
+    write = runner.save
+
+    def save(path: str, *args, **kwargs) -> None:
+        tmp = f"{path}.tmp"
+        write(tmp, *args, **kwargs)
+        os.replace(tmp, path)
+
+    runner.save = save
+
+
 def save_on_interrupt(runner, run_dir: Path) -> None:
     """Save the weights of the last iteration this process completed, as model_<it>.pt beside its metrics
     row; an interrupt before the first iteration ended has nothing new to save."""
@@ -177,13 +192,10 @@ def save_on_interrupt(runner, run_dir: Path) -> None:
               + (found.name if found else "iteration 0"), file=sys.stderr)
         return
     path = R.checkpoint_path(run_dir, runner.current_learning_iteration)
-    # A second stop signal (SLURM signals every process of a job) must not cut the save short, and a kill
-    # mid-write must not leave a partial model_<it>.pt: ignore the signals, write aside, then rename.
+    # A second stop signal (SLURM signals every process of a job) must not cut the save short.
     previous = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
-        tmp = path.with_name(path.name + ".tmp")
-        runner.save(str(tmp))
-        os.replace(tmp, path)
+        runner.save(str(path))  # written aside and renamed (save_atomically)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)

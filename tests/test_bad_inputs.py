@@ -125,3 +125,26 @@ class TestStopSignals:
         monkeypatch.undo()
         assert _train(tmp_path, "--max-iterations", "3", "--resume") == 0
         assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2]
+
+    def test_a_kill_mid_save_leaves_the_previous_checkpoint_as_the_latest(self, tmp_path, monkeypatch):
+        """A periodic checkpoint is written aside and renamed: a write cut short leaves no model_<it>.pt."""
+        assert _train(tmp_path, "--max-iterations", "2", "--set", "train.save_interval=1") == 0
+        run = tmp_path / RUN[0] / RUN[1]
+        assert [p.name for _, p in R.checkpoints(run)] == ["model_0.pt", "model_1.pt"]
+        assert not list(run.glob("*.tmp"))
+        import torch
+
+        real_save = torch.save
+
+        def cut_short(obj, path, *args, **kwargs):
+            if str(path).endswith("model_2.pt.tmp"):
+                with open(path, "wb") as f:
+                    f.write(b"PK\x03\x04 half a checkpoint")
+                raise KeyboardInterrupt("killed mid-write")
+            return real_save(obj, path, *args, **kwargs)
+        monkeypatch.setattr(torch, "save", cut_short)
+        assert _train(tmp_path, "--max-iterations", "4", "--set", "train.save_interval=1", "--resume") == 130
+        monkeypatch.undo()
+        assert R.latest_checkpoint(run).name == "model_1.pt"  # the half-written file kept its .tmp name
+        assert _train(tmp_path, "--max-iterations", "4", "--set", "train.save_interval=1", "--resume") == 0
+        assert [int(r["iteration"]) for r in _rows(run / "metrics.csv")] == [0, 1, 2, 3]
