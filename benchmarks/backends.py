@@ -1,4 +1,4 @@
-"""Physics backends side by side (issue 13, item 7): push-door env steps per second at several env counts,
+"""Physics backends side by side : push-door env steps per second at several env counts,
 and seconds per training iteration, for every backend in `curiosity_rl.envs.sim.BACKENDS`.
 
     python benchmarks/backends.py                                   # 1024-16384 envs, all backends

@@ -1,4 +1,4 @@
-"""How often the package task's curiosity-state distances reach their clip (issue 12 item 3): the curiosity
+"""How often the package task's curiosity-state distances reach their clip : the curiosity
 state is [package velocity (3), min(d_PB, clip), min(d_CP, clip)] (paper 3.4, `observations.distance_clip`,
 2 m); a clip that binds often would hide where the package or the robot went.
 

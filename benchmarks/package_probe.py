@@ -1,18 +1,18 @@
-"""Physical feasibility of the package task (issue 12, item 2): a scripted, not learned, motion of both front
+"""Physical feasibility of the package task: a scripted, not learned, motion of both front
 legs squeezes the package between the front wheels, lifts it off the table, carries it and drops it in the bin.
 
     python benchmarks/package_probe.py                       # Table 3 means; prints phase by phase
     python benchmarks/package_probe.py --video docs/results/package_probe.mp4
     python benchmarks/package_probe.py --trials 20 --seed 0  # friction, package mass, placements from Table 3
     python benchmarks/package_probe.py --trace 0.1          # the grip's state every 0.1 s
-    python benchmarks/package_probe.py --old-package --trials 20 --seed 0   # the model before issue 12
+    python benchmarks/package_probe.py --old-package --trials 20 --seed 0   # the earlier, narrower package model
     python benchmarks/package_probe.py --package-size 0.1 0.15 0.1 --impratio 10   # what-ifs
 
 The model is the package task's (same MJCF, actuators, gains, torque limits, joint limits and physics settings
 as training), with Table 3 applied as PackageEnv applies it: one friction coefficient for every geom, the
 package mass, the package's offset on the table and the bin's offset (the last two have zero range in
 training, A.3.3). The what-if flags change the model for an experiment only: the package's half-sizes, the
-solver's impratio, and `--old-package`, the model before issue 12's change (a 0.3 m wide package, half-sizes
+solver's impratio, and `--old-package`, the earlier package model (a 0.3 m wide package, half-sizes
 0.1 0.15 0.1, with margin 0.01 and gap 0.01 on it and on the table top; `--package-size` still sets the size).
 What is scripted:
 - The base is held upright (biped pose) by a weld to a mocap body, 5 mm above standing height so that the hind
@@ -35,7 +35,7 @@ Success: the package ends in the bin as PackageEnv's `package_in_bin` defines it
 bin site < the bin's inner half-size, height above the site in (0, bin_height)) and no contact of a
 terminating body (constants.COLLISION_BODIES: base, hips, thighs, shanks) with anything happened on the way.
 Also reported: the policy steps on which the package touched neither table nor front wheel away from the bin,
-the env's `package_unsupported` termination (A.1). On the trained model (package.xml since issue 12: a 0.46 m
+the env's `package_unsupported` termination (A.1). On the trained model (package.xml: a 0.46 m
 wide package, no margins) the script delivers the package at the means; on `--old-package` the grab fails (the
 shanks leave the rims only the package's top edges, and the margins make it rest 2 cm above the table):
 docs/results/package.md, section 2.
@@ -76,8 +76,8 @@ RAMP = 0.5  # s to reach full speed and to stop
 POLICY_DT = 0.02  # s, the policy rate the targets are sent at
 DAMPING = 0.05  # s: targets lead against the joint velocity, kp * 0.05 = 4 N m s/rad on top of kd = 2
 HIND_WHEEL_TO_BIN = 0.02  # m left between the hind wheels and the bin's front wall
-OLD_PACKAGE_SIZE = (0.1, 0.15, 0.1)  # m, the package's half-sizes before issue 12
-OLD_MARGIN = 0.01  # m, margin and gap of table_top and package_geom before issue 12
+OLD_PACKAGE_SIZE = (0.1, 0.15, 0.1)  # m, the earlier package model's half-sizes
+OLD_MARGIN = 0.01  # m, margin and gap of table_top and package_geom in the earlier model
 
 
 @dataclass
@@ -102,7 +102,7 @@ class WhatIf:
     """Model changes for an experiment; the defaults are the trained model."""
     package_size: tuple | None = None  # half-sizes (x, y, z), m; None keeps the model's (package.xml: 0.1, 0.23, 0.1)
     impratio: float | None = None  # None keeps sim.impratio (1.0)
-    old_package: bool = False  # before issue 12: OLD_PACKAGE_SIZE, OLD_MARGIN as margin and gap of table top, package
+    old_package: bool = False  # the earlier model: OLD_PACKAGE_SIZE, OLD_MARGIN as margin and gap of table top, package
 
 
 @dataclass
@@ -585,7 +585,7 @@ def main() -> int:
                              "this overrides its 0.1 0.15 0.1)")
     parser.add_argument("--impratio", type=float, help="what-if: the solver's impratio (sim.impratio: 1.0)")
     parser.add_argument("--old-package", action="store_true",
-                        help="what-if: the model before issue 12: package half-sizes 0.1 0.15 0.1, margin and gap "
+                        help="what-if: the earlier package model: package half-sizes 0.1 0.15 0.1, margin and gap "
                              "0.01 on table top and package (package.xml: 0.1 0.23 0.1, no margins)")
     parser.add_argument("--trace", type=float, default=0.0, help="print the grip's state every this many seconds")
     args = parser.parse_args()

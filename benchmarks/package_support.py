@@ -1,4 +1,4 @@
-"""How long the package stays unsupported, with the package termination switched off (issue 12).
+"""How long the package stays unsupported, with the package termination switched off.
 
 The package termination (A.1) ends an episode at the first policy step in which the package touches neither
 the table nor a front wheel away from the bin. This probe rolls a trained policy out with that termination

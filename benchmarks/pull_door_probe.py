@@ -1,4 +1,4 @@
-"""Physical feasibility of the pull door (issue 11, item 2): a scripted, not learned, motion of the right
+"""Physical feasibility of the pull door: a scripted, not learned, motion of the right
 front leg presses the handle, hooks the lever from behind, pulls the door past 1.5 rad and holds it there.
 
     python benchmarks/pull_door_probe.py                       # Table 3 means; prints phase by phase

@@ -7,7 +7,7 @@ door opened past --min-angle:
     free edge swings on a 0.92 m circle);
   - while doors open (hinge velocity above 0.05 rad/s): the base's horizontal velocity and the front
     wheels' spin.
-A diagnostic for issue 11's stall analysis (docs/results/pull_door.md, section 4), not a test.
+A diagnostic for the pull door's stall analysis (docs/results/pull_door.md, section 4), not a test.
 """
 
 from __future__ import annotations

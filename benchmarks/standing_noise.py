@@ -1,5 +1,5 @@
 """The standing fraction of a trained policy with its mean action and with actions sampled as in training, and
-why stood-up steps fail the stance test (issue 14: training's Metrics/standing_fraction uses sampled actions).
+why stood-up steps fail the stance test (training's Metrics/standing_fraction uses sampled actions).
 
     python benchmarks/standing_noise.py --run docs/results/runs/standup_recipe_2048envs_scaled_seed1_reramp1000 \
         --checkpoint model_2000.pt

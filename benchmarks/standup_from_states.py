@@ -1,4 +1,4 @@
-"""Does a trained policy stand up, and from where? (issue 14) Runs a run's policy (mean action) from the paper's
+"""Does a trained policy stand up, and from where? Runs a run's policy (mean action) from the paper's
 four-wheel spawn and from states of its stand-up demos (env.spawn.standup_demos) taken at fixed points of the
 recorded motion, and counts per start the spawns that stood (the training metric's condition on one step of
 the first episode) and those still standing at the horizon.

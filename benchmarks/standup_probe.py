@@ -1,5 +1,4 @@
-"""Can the robot stand up from the paper's four-wheel spawn? A searched, scripted (not learned) stand-up (issue 14,
-item 1).
+"""Can the robot stand up from the paper's four-wheel spawn? A searched, scripted (not learned) stand-up.
 
     python benchmarks/standup_probe.py                              # search, then evaluate on fresh spawns
     python benchmarks/standup_probe.py --generations 0 --load S.json   # evaluate a saved script only

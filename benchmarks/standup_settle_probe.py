@@ -1,4 +1,4 @@
-"""Does a learned stand-up fail because it starts before the spawn's joint deviation has settled? (issue 14)
+"""Does a learned stand-up fail because it starts before the spawn's joint deviation has settled?
 
 Runs a run's policy (mean action) from the paper's four-wheel spawn as evaluate.py does (one episode per env),
 but for the first `settle` seconds of every episode the legs get the four-wheel crouch as targets

@@ -38,7 +38,7 @@ SETTINGS: dict[str, list[str]] = {
     "defaults": [],
     "physics 5ms x4": ["--overlay", "experiments/ablations/physics_5ms.yaml"],
     "256 envs": ["--num-envs", "256"],
-    "1024 envs": ["--num-envs", "1024"],  # the cpu profile's env count until issue 10
+    "1024 envs": ["--num-envs", "1024"],  # the cpu profile's earlier env count
     "512 envs": E512,
     "2048 envs": ["--num-envs", "2048"],
     "48 steps": ["--set", "train.num_steps_per_env=48"],

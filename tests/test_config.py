@@ -31,14 +31,14 @@ class TestFiles:
         assert cfg["env"]["rewards"]["weights"]["height"] == 0.5  # from common.yaml
 
     def test_pull_door_keeps_the_discovery_phase_and_cw_200(self):
-        # issue 11's protocol (docs/results/pull_door.md section 7); the push door keeps the paper's defaults
+        # the pull door's protocol (docs/results/pull_door.md section 7); the push door keeps the paper's defaults
         pull, push = load_task_config("pull_door"), load_task_config("push_door")
         assert pull["rnd"]["weight"] == 200.0 and pull["schedule"]["enabled"]
         assert pull["schedule"]["discovery_iterations"] == pull["run"]["max_iterations"] == 2000
         assert push["rnd"]["weight"] == 100.0 and not push["schedule"]["enabled"]
 
     def test_package_penalises_shank_contacts_and_the_overlay_restores_the_literal_scope(self):
-        # issue 12 (docs/results/package.md section 3); the doors keep the literal scope
+        # the package's (docs/results/package.md section 3); the doors keep the literal scope
         package = load_task_config("package")["env"]
         assert package["terminations"]["collision_parts"] == ["base", "hip", "thigh"]
         assert package["rewards"]["weights"]["part_contact"] == 1.0
@@ -190,7 +190,7 @@ class TestMovedKeys:
     their old default and refused otherwise."""
 
     def _saved(self, task: str) -> dict:
-        """A config as a run saved it before issue 13: the task's plus the other task's old defaults."""
+        """A config as a run saved it before the task configs were split: the task's plus the other task's old defaults."""
         cfg = load_task_config(task)
         for path, value in MOVED_TO_TASK_FILES.items():
             section = cfg
@@ -210,7 +210,7 @@ class TestMovedKeys:
 
     def test_a_section_saved_before_a_key_existed_is_still_a_default(self):
         saved = self._saved("package")
-        del saved["env"]["task"]["door"]["handle_standoff"]  # runs from before issue 11
+        del saved["env"]["task"]["door"]["handle_standoff"]  # runs from before the handle standoff was a setting
         drop_moved_keys(saved, load_task_config("package"), "config.yaml")
         assert "door" not in saved["env"]["task"]
 

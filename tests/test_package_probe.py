@@ -1,5 +1,5 @@
-"""What the package model allows a scripted grab (benchmarks/package_probe.py, issue 12): the front legs reach
-the package and squeeze it hard enough; on the model since issue 12 (a 0.46 m wide package, no margins) the
+"""What the package model allows a scripted grab (benchmarks/package_probe.py): the front legs reach
+the package and squeeze it hard enough; on the current model (a 0.46 m wide package, no margins) the
 wheel faces press its side faces flat and the scripted grab-carry-drop at Table 3's means delivers it; on the
 model before (`WhatIf(old_package=True)`: 0.3 m wide, 1 cm margins on package and table top) the front shanks
 force the grip onto the package's top edges, the package rests 2 cm above the table and the grab fails
@@ -54,7 +54,7 @@ def test_inverse_kinematics_reaches_a_reachable_point(probe):
 
 @pytest.mark.parametrize("old, above", [(False, 0.0), (True, 0.0199)])
 def test_the_package_rests_on_the_table_top(probe, old, above):
-    """Issue 12's margin bug: with margin 0.01 and gap 0.01 on table top and package the package settles
+    """The earlier model's margin bug: with margin 0.01 and gap 0.01 on table top and package the package settles
     19.9 mm above the table; without them it rests on it (within 1 mm)."""
     p = probe.PackageProbe(what_if=probe.WhatIf(old_package=old))
     half = p.package_half[2]
@@ -115,7 +115,7 @@ def test_scripted_grab_and_drop_at_table3_means(probe):
 
 
 def test_the_old_package_slips_out_of_the_rim_grip(probe):
-    """The record of issue 12: on the model before it, the package lifts a few cm, pitches out of the rim grip
+    """The record of the earlier model: the package lifts a few cm, pitches out of the rim grip
     onto the front shanks and slides back onto the table (docs/results/package.md, section 2)."""
     p = probe.PackageProbe(what_if=probe.WhatIf(old_package=True))
     result = p.run()

@@ -1,5 +1,5 @@
 """The pull door can be opened and held with the trained robot's leg, hook, actuators and limits
-(benchmarks/pull_door_probe.py, issue 11): a scripted right-leg motion with the base carried by a weld."""
+(benchmarks/pull_door_probe.py): a scripted right-leg motion with the base carried by a weld."""
 
 import mujoco
 import numpy as np
@@ -27,12 +27,12 @@ def _gap_behind_lever(standoff):
 
 def test_lever_leaves_room_for_the_hook():
     """At the default standoff the gap between the lever's back and the door face is wider than the hook
-    bar (24 mm); the pre-issue-11 standoff of 35 mm left 21 mm."""
+    bar (24 mm); the earlier standoff of 35 mm left 21 mm."""
     standoff = float(load_task_config("pull_door")["env"]["task"]["door"]["handle_standoff"])
     gap, _ = _gap_behind_lever(standoff)
     assert gap > 2 * C.HOOK_RADIUS + 0.01, f"gap {gap:.3f} m behind the lever"
     old_gap, old_x = _gap_behind_lever(0.035)
-    assert abs(old_gap - 0.021) < 1e-9 and abs(old_x - 1.445) < 1e-9  # door.xml's layout before issue 11
+    assert abs(old_gap - 0.021) < 1e-9 and abs(old_x - 1.445) < 1e-9  # door.xml's earlier layout
     assert abs(_gap_behind_lever(None)[0] - gap) < 1e-9  # door.xml itself carries the default
 
 

@@ -1,4 +1,4 @@
-"""Standing up from four wheels (issue 14): the searched stand-up script (benchmarks/standup_probe.py) and the
+"""Standing up from four wheels: the searched stand-up script (benchmarks/standup_probe.py) and the
 reverse-curriculum spawns from its recorded stand-ups (envs/standup_demos.py)."""
 
 from __future__ import annotations

@@ -119,7 +119,7 @@ class TestTerminations:
 
 
 class TestCollisionScope:
-    """terminations.collision_parts / self_collision and the part_contact penalty (issue 11, item 3)."""
+    """terminations.collision_parts / self_collision and the part_contact penalty."""
 
     @staticmethod
     def _crossed_thighs_in_the_air(env):

@@ -29,7 +29,7 @@ def _rows(run_dir):
 @pytest.mark.parametrize("reward", ["curiosity", "sparse", "dense"])
 def test_two_iterations_every_task_and_reward(tmp_path, task, reward):
     assert _run(tmp_path, "--task", task, "--reward", reward, "--max-iterations", "2") == 0
-    cw = {"pull_door": 200}.get(task, 100)  # the task YAML's rnd.weight (issue 11 raised the pull door's)
+    cw = {"pull_door": 200}.get(task, 100)  # the task YAML's rnd.weight (the pull door's is raised)
     name = f"curiosity_cw{cw}_seed0" if reward == "curiosity" else f"{reward}_seed0"
     run_dir = tmp_path / task / name
     rows = _rows(run_dir)

@@ -1,4 +1,4 @@
-"""The env's array namespace (envs/xp.py, issue 13): the torch path, run on the batch backend through
+"""The env's array namespace (envs/xp.py): the torch path, run on the batch backend through
 torch.from_numpy views, against the numpy path. Same model, seed and actions: observations, rewards and
 dones (what PPO sees, float32) agree bit for bit, since both compute in float64 with the same operations and
 the same host draws; float64 internals (logged means, norms) agree to 1e-12, as numpy and torch round some
