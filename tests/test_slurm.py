@@ -22,8 +22,9 @@ TINY_SETS = ["--set", "train.num_steps_per_env=4", "--set", "train.actor.hidden_
              "--set", "train.critic.hidden_dims=[8]", "--set", "train.algorithm.num_mini_batches=1",
              "--set", "train.algorithm.num_learning_epochs=1"]
 # Long enough to still be training when SLURM's USR1 comes: SLURM checks time limits every ~30 s, so the
-# warning of --time 1 --signal-s 48 lands 12 to 42 s into the job (30 to 50 ms an iteration here).
-REQUEUE_ITERATIONS = 1500
+# warning of --time 1 --signal-s 40 lands 20 to 50 s into the job (30 to 50 ms an iteration here). Not earlier:
+# on a loaded machine train.py took over 7 s to start, and a stop before it has its handlers saves nothing.
+REQUEUE_ITERATIONS = 2500
 
 
 def _grid(out, *extra):
@@ -118,7 +119,7 @@ def test_rerun_skips_finished_runs_and_submits_nothing(grids, capsys):
 def test_time_limit_warning_saves_requeues_and_resumes(cluster, tmp_path, capsys):
     out = tmp_path / "grid"
     command = _grid(out, "--seeds", "3", "--max-iterations", str(REQUEUE_ITERATIONS), "--backend", "slurm",
-                    "--time", "1", "--signal-s", "48", "--poll-s", "1")
+                    "--time", "1", "--signal-s", "40", "--poll-s", "1")
     assert A.main([*command, "--detach"]) == 0
     assert "1 submitted" in capsys.readouterr().err
     # A second --detach while the job is queued or running follows it instead of submitting a duplicate.
@@ -126,7 +127,7 @@ def test_time_limit_warning_saves_requeues_and_resumes(cluster, tmp_path, capsys
     assert "1 job(s) already queued or running, 0 submitted" in capsys.readouterr().err
     (job_id,) = _squeue("--format", "%i").split()
     log = out / "logs" / "push_door" / "sparse_seed3.log"
-    deadline = time.time() + 150
+    deadline = time.time() + 300
     released = False
     while time.time() < deadline:
         listed = _squeue("--jobs", job_id, "--format", "%T %r").split()
