@@ -1,7 +1,7 @@
-iterations: 614
+iterations: 1220
 max_iterations: 2000
 finished: false
-final_success_last10: 0.0
+final_success_last10: 0.0026
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_600.pt
+checkpoint: model_1200.pt
