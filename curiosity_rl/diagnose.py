@@ -7,6 +7,9 @@ training), or a random one with `--task ... --random-policy`, and records per ep
     <robot body> x <partner>, the partner being floor, wall, door, handle, table, bin, package, or the
     robot's own body it touched (legs crossing), or `within_step` when the body's contact sensor fired
     on that step but the contact was over by the step's end (its partner is then not known);
+  - how far the base travelled in the ground plane from where it was after the first step: the largest and
+    the final distance, the final world-frame offset (dx, dy) and the path length ("stands without moving",
+    the paper's words for extrinsic-only runs, as numbers);
   - door tasks: the largest and the final hinge angle, the largest handle angle, whether the door was
     unlocked, and the fraction of steps on which a hook (pull door) or a front wheel touched the door or
     the handle (on `--contact-envs` envs, sampled every step);
@@ -101,6 +104,12 @@ class EpisodeRecorder:
         self.max_handle = np.zeros(n)
         self.touch_steps = collections.defaultdict(lambda: np.zeros(n))
         self.max_package_shift = np.zeros(n)
+        # Base travel in the ground plane, from where the base is after the episode's first step: "stands without
+        # moving" (the paper on extrinsic-only runs) is then a number.
+        self.base_start = np.full((n, 2), np.nan)
+        self.base_prev = np.full((n, 2), np.nan)
+        self.max_travel = np.zeros(n)
+        self.path_length = np.zeros(n)
         self.records: list[dict] = []
         self.collisions: collections.Counter = collections.Counter()
         self.finished = np.zeros(n, dtype=bool)
@@ -108,6 +117,7 @@ class EpisodeRecorder:
     def __call__(self, env, state, terminations, time_outs, done_ids) -> None:
         live = ~self.finished
         self.steps[live] += 1
+        self._track_base(np.asarray(state["base_pos"])[:, :2], live)
         if self.task_kind == "door":
             self.max_hinge = np.maximum(self.max_hinge, state["q_hinge"])
             self.max_handle = np.maximum(self.max_handle, state["q_handle"])
@@ -125,7 +135,9 @@ class EpisodeRecorder:
             reasons = [name for name, flags in terminations.items() if flags[sim]]
             reason = "+".join(reasons) if reasons else ("time_out" if time_outs[sim] else "unknown")
             record = {"env": int(sim), "end": reason, "success": bool(env.step_success[sim]),
-                      "length_s": float(self.steps[sim] * env.step_dt)}
+                      "length_s": float(self.steps[sim] * env.step_dt),
+                      "max_base_travel_m": float(self.max_travel[sim]), "base_path_m": float(self.path_length[sim]),
+                      **self._base_offset(state["base_pos"][sim, :2], sim)}
             if "collision" in reasons:
                 seen = {(a, b) for a, b in self.reader.pairs(int(sim)) if a not in WHEEL_BODIES and "hook" not in a}
                 sensed = [body for body, on in zip(C.COLLISION_BODIES, state["robot_contacts"][sim]) if on]
@@ -146,6 +158,17 @@ class EpisodeRecorder:
                 for label, counts in self.touch_steps.items():
                     record[f"touch_{label}"] = float(counts[sim] / max(1.0, self.steps[sim]))
             self.records.append(record)
+
+    def _track_base(self, xy: np.ndarray, live: np.ndarray) -> None:
+        first = live & np.isnan(self.base_start[:, 0])
+        self.base_start[first] = self.base_prev[first] = xy[first]
+        self.max_travel[live] = np.maximum(self.max_travel[live], np.linalg.norm(xy[live] - self.base_start[live], axis=1))
+        self.path_length[live] += np.linalg.norm(xy[live] - self.base_prev[live], axis=1)
+        self.base_prev[live] = xy[live]
+
+    def _base_offset(self, xy: np.ndarray, sim: int) -> dict:
+        dx, dy = xy - self.base_start[sim]
+        return {"final_base_travel_m": float(np.hypot(dx, dy)), "final_base_dx_m": float(dx), "final_base_dy_m": float(dy)}
 
     def _touch_label(self, robot_part: str, partner: str) -> str | None:
         """Front-wheel and hook contacts with the task's objects, the interactions the task needs."""
@@ -183,6 +206,7 @@ def summary(recorder: EpisodeRecorder) -> str:
         lines += ["", "contacts at collision terminations (robot part x partner; an episode may list several):"]
         for (a, b), count in recorder.collisions.most_common(20):
             lines.append(f"  {a + ' x ' + b:<34} {count}")
+    lines += ["", base_travel_summary(records)]
     if recorder.task_kind == "door":
         hinge = np.array([r["max_hinge_rad"] for r in records])
         final = np.array([r["final_hinge_rad"] for r in records])
@@ -200,6 +224,16 @@ def summary(recorder: EpisodeRecorder) -> str:
             values = [r.get(key, 0.0) for r in sampled]
             lines.append(f"  {key[6:]:<20} {np.mean(values):.3f} (any contact in {np.mean(np.array(values) > 0):.1%})")
     return "\n".join(lines)
+
+
+def base_travel_summary(records: list[dict]) -> str:
+    """How far the base moved in the ground plane (from its place after the first step), median [10%, 90%]."""
+    def spread(key: str) -> str:
+        x = np.array([r[key] for r in records])
+        return f"{np.median(x):.2f} [{np.percentile(x, 10):.2f}, {np.percentile(x, 90):.2f}] m"
+    return (f"base travel (median [10%, 90%]): largest {spread('max_base_travel_m')}, at the end "
+            f"{spread('final_base_travel_m')} (world dx {spread('final_base_dx_m')}, dy {spread('final_base_dy_m')}), "
+            f"path {spread('base_path_m')}")
 
 
 def package_summary(records: list[dict]) -> str:

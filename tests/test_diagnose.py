@@ -2,6 +2,8 @@
 
 import csv
 
+import numpy as np
+import pytest
 
 from curiosity_rl import diagnose as D
 from curiosity_rl.envs import make
@@ -54,6 +56,22 @@ class TestDiagnose:
             if "collision" in r["end"]:  # the sensor that ended it names at least its body
                 assert r["collision_contacts"] and all("x" in pair for pair in r["collision_contacts"].split())
         assert not env.step_observers  # removed afterwards
+
+    def test_base_travel_from_the_first_step(self):
+        env = make("push_door", 2, seed=0)
+        recorder = D.EpisodeRecorder(env, contact_envs=0)
+        no_flags = {"collision": np.zeros(2, dtype=bool)}
+        for i, (x, y) in enumerate([(1.0, 2.0), (1.3, 2.4), (1.3, 2.0)]):
+            state = {"base_pos": np.array([[x, y, 0.5], [5.0, 5.0, 0.5]]), "q_hinge": np.zeros(2),
+                     "q_handle": np.zeros(2), "robot_contacts": np.zeros((2, len(D.C.COLLISION_BODIES)), dtype=bool)}
+            recorder(env, state, no_flags, np.array([True, False]), np.array([0]) if i == 2 else np.array([], dtype=int))
+        (record,) = recorder.records
+        assert record["max_base_travel_m"] == pytest.approx(0.5)  # (0.3, 0.4) from the start
+        assert record["base_path_m"] == pytest.approx(0.9)
+        assert record["final_base_travel_m"] == pytest.approx(0.3)
+        assert (record["final_base_dx_m"], record["final_base_dy_m"]) == pytest.approx((0.3, 0.0))
+        assert recorder.path_length[1] == 0.0  # the other env stood still
+        assert "base travel" in D.base_travel_summary(recorder.records)
 
     def test_cli_writes_tables(self, tmp_path, capsys):
         out = tmp_path / "diag"
