@@ -18,7 +18,7 @@ training), or a random one with `--task ... --random-policy`, and records per ep
   - other tasks: how episodes ended and the collision contacts only.
 Writes <out>/episodes.csv (one row per episode), <out>/collisions.csv (contact pairs at collision
 terminations, counted), <out>/hinge.png (door tasks: histograms of the largest and final hinge angle) and
-prints a summary. Contacts are recomputed with mj_forward on the episode's last state, in Python, for the
+<out>/summary.txt, the summary it prints. Contacts are recomputed with mj_forward on the episode's last state, in Python, for the
 terminated envs only: a diagnostic, not something training pays for.
 """
 
@@ -272,7 +272,7 @@ def plot_hinge(recorder: EpisodeRecorder, path: Path, title: str) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from curiosity_rl.rollout import RunError, open_rollout
+    from curiosity_rl.rollout import RunError, find_checkpoint, open_rollout
 
     parser = argparse.ArgumentParser(prog="python -m curiosity_rl.diagnose", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -307,7 +307,11 @@ def main(argv: list[str] | None = None) -> int:
               ["robot_part", "partner", "episodes"])
     if recorder.task_kind == "door":
         plot_hinge(recorder, out / "hinge.png", f"{args.run or args.task}")
-    print(summary(recorder))
+    text = summary(recorder)
+    source = "random policy" if args.random_policy else f"{args.run}, {find_checkpoint(args.run, args.checkpoint).name}"
+    action = "sampled actions" if args.stochastic else "mean action"
+    (out / "summary.txt").write_text(f"# {source}; {action}; seed {args.seed}\n{text}\n")
+    print(text)
     print(f"written: {out}/episodes.csv, collisions.csv" + (", hinge.png" if recorder.task_kind == "door" else ""))
     return 0
 

@@ -80,6 +80,8 @@ class TestDiagnose:
         rows = _read(out / "episodes.csv")
         assert len(rows) == 8 and "final_package_bin_m" in rows[0]
         assert (out / "collisions.csv").exists()
+        summary = (out / "summary.txt").read_text()
+        assert summary.startswith("# random policy; mean action; seed 12345") and "base travel" in summary
         assert "episodes: success" in capsys.readouterr().out
 
     def test_bad_input(self, capsys):

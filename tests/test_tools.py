@@ -56,3 +56,42 @@ class TestDocPaths:
 
     def test_every_path_the_docs_name_exists(self, capsys):
         assert doc_paths.main() == 0, capsys.readouterr().out
+
+
+class TestDiagnoseGrid:
+    """tools/diagnose_grid.py on a tiny real grid: one finished run, one whose final checkpoint is gone."""
+
+    def test_diagnoses_finished_runs_once_and_names_what_it_left_out(self, tmp_path, capsys):
+        import shutil
+
+        import diagnose_grid
+        from curiosity_rl import train as T
+
+        runs, out = tmp_path / "runs", tmp_path / "diagnose"
+        tiny = ["--task", "push_door", "--num-envs", "4", "--max-iterations", "3", "--set", "train.num_steps_per_env=4",
+                "--set", "train.actor.hidden_dims=[8]", "--set", "train.critic.hidden_dims=[8]",
+                "--set", "run.torch_threads=1", "--set", "env.sim.nthread=1"]
+        assert T.main(["--run-dir", str(runs), *tiny, "--reward", "sparse"]) == 0
+        finished = runs / "push_door" / "sparse_seed0"
+        shutil.copytree(finished, runs / "push_door" / "sparse_seed1")
+        (runs / "push_door" / "sparse_seed1" / "model_2.pt").unlink()  # finished, final checkpoint gone
+        argv = ["--runs", str(runs), "--out", str(out), "--episodes", "4", "--seed", "5"]
+        assert diagnose_grid.main(argv) == 0
+        err = capsys.readouterr().err
+        assert "diagnosed push_door/sparse_seed0 at model_2.pt" in err
+        assert "skipped push_door/sparse_seed1: finished, but its final checkpoint is not here" in err
+        summary = (out / "push_door" / "sparse_seed0" / "summary.txt").read_text()
+        assert summary.startswith(f"# {finished}, model_2.pt; mean action; seed 5\n4 episodes:")
+        assert not (out / "push_door" / "sparse_seed1").exists()
+        assert diagnose_grid.main(argv) == 0
+        assert "up to date push_door/sparse_seed0" in capsys.readouterr().err
+        assert diagnose_grid.main([*argv[:-2], "--seed", "6"]) == 0  # another seed: diagnosed again
+        assert "diagnosed push_door/sparse_seed0" in capsys.readouterr().err
+
+    def test_bad_input(self, tmp_path, capsys):
+        import diagnose_grid
+
+        assert diagnose_grid.main(["--runs", str(tmp_path / "none"), "--out", str(tmp_path / "o")]) == 2
+        assert "is not a directory of runs" in capsys.readouterr().err
+        assert diagnose_grid.main(["--runs", str(tmp_path), "--out", str(tmp_path / "o"), "--episodes", "0"]) == 2
+        assert not (tmp_path / "o").exists()

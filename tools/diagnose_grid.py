@@ -1,0 +1,88 @@
+"""Diagnose every finished run of a grid at its final checkpoint, for the report's "where we differ":
+
+    python tools/diagnose_grid.py --runs runs/fig4 --out docs/results/fig4/diagnose
+
+For each finished run under --runs (ablate's layout: metrics rows = max_iterations) it runs
+`python -m curiosity_rl.diagnose` with the policy's mean action into <out>/<task>/<run>/ (summary.txt,
+episodes.csv, collisions.csv, hinge.png for the doors). A run whose summary.txt already names its final
+checkpoint and the same episodes and seed is skipped, so the command can be rerun as the grid grows. Run it
+on the grid's --out, not on the archive: the archive keeps a finished run's checkpoint only for the best run
+of its formulation, and a finished run without its final checkpoint is reported and left out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from curiosity_rl import diagnose  # noqa: E402
+from curiosity_rl import run_dir as R  # noqa: E402
+from curiosity_rl.grid_archive import ArchiveError, runs_under  # noqa: E402
+
+
+def final_checkpoint(run: Path, max_iterations: int) -> Path | None:
+    """The run's last checkpoint when it is its final one (rsl_rl saves model_<max_iterations - 1> ... or
+    model_<max_iterations> at the end), else None."""
+    latest = R.latest_checkpoint(run)
+    if latest is None:
+        return None
+    iteration = int(latest.stem.split("_")[-1])
+    return latest if iteration >= max_iterations - 1 else None
+
+
+def is_current(summary: Path, header: str) -> bool:
+    return summary.is_file() and summary.read_text().startswith(header)
+
+
+def diagnose_grid(runs: Path, out: Path, episodes: int, seed: int) -> list[str]:
+    """Diagnose each finished run not yet diagnosed at its final checkpoint; returns a line per run."""
+    lines = []
+    for state in runs_under(runs):
+        if not state.finished:
+            continue
+        ckpt = final_checkpoint(state.path, state.max_iterations)
+        if ckpt is None:
+            lines.append(f"skipped {state.rel}: finished, but its final checkpoint is not here")
+            continue
+        target = out / state.rel
+        header = f"# {state.path}, {ckpt.name}; mean action; seed {seed}\n{episodes} episodes:"
+        if is_current(target / "summary.txt", header):
+            lines.append(f"up to date {state.rel}")
+            continue
+        code = diagnose.main(["--run", str(state.path), "--checkpoint", ckpt.name, "--episodes", str(episodes),
+                              "--seed", str(seed), "--out", str(target)])
+        lines.append(f"{'diagnosed' if code == 0 else f'FAILED (exit {code})'} {state.rel} at {ckpt.name}")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python tools/diagnose_grid.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--runs", type=Path, required=True, help="the grid's --out (e.g. runs/fig4)")
+    parser.add_argument("--out", type=Path, required=True, help="e.g. docs/results/fig4/diagnose")
+    parser.add_argument("--episodes", type=int, default=256, help="one per env")
+    parser.add_argument("--seed", type=int, default=777, help="the rollouts' seed (not a training seed)")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (MuJoCo's: the run's config)")
+    args = parser.parse_args(argv)
+    if args.episodes < 1:
+        print(f"error: --episodes must be >= 1, got {args.episodes}", file=sys.stderr)
+        return 2
+    import torch
+
+    torch.set_num_threads(args.threads)
+    try:
+        lines = diagnose_grid(args.runs, args.out, args.episodes, args.seed)
+    except ArchiveError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    for line in lines:
+        print(line, file=sys.stderr)
+    return 1 if any(line.startswith("FAILED") for line in lines) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
