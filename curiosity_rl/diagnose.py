@@ -252,6 +252,48 @@ def package_summary(records: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def diagnoses_table(root: Path) -> str | None:
+    """A markdown table of the diagnoses under root/diagnose/<task>/<run>/ (tools/diagnose_grid.py's layout),
+    one row per run: success with the mean action, how episodes ended, how far the base went, what the task
+    object did; None when there are none."""
+    import csv
+
+    found = sorted((root / "diagnose").glob("*/*/episodes.csv")) if (root / "diagnose").is_dir() else []
+    if not found:
+        return None
+    lines = ["| run | checkpoint | episodes | success | time-out / collision / other | base travel at the end, "
+             "median [10%, 90%] (m) | task object |", "|---|---|---|---|---|---|---|"]
+    for path in found:
+        with open(path, newline="") as f:
+            records = list(csv.DictReader(f))
+        if not records:
+            continue
+        header = (path.parent / "summary.txt").read_text().split("\n", 1)[0] if (path.parent / "summary.txt").is_file() else ""
+        checkpoint = header.split(", ", 1)[1].split(";", 1)[0] if ", " in header else "?"
+        ends = collections.Counter(r["end"] for r in records)
+        n = len(records)
+        other = n - ends["time_out"] - ends["collision"]
+        travel = np.array([float(r["final_base_travel_m"]) for r in records]) if "final_base_travel_m" in records[0] \
+            else None
+        moved = "-" if travel is None else \
+            f"{np.median(travel):.2f} [{np.percentile(travel, 10):.2f}, {np.percentile(travel, 90):.2f}]"
+        lines.append(f"| {path.parent.parent.name}/{path.parent.name} | {checkpoint} | {n} | "
+                     f"{np.mean([r['success'] == 'True' for r in records]):.1%} | {ends['time_out'] / n:.1%} / "
+                     f"{ends['collision'] / n:.1%} / {other / n:.1%} | {moved} | {_task_object(records)} |")
+    return "\n".join(lines)
+
+
+def _task_object(records: list[dict]) -> str:
+    if "max_hinge_rad" in records[0]:
+        hinge = np.array([float(r["max_hinge_rad"]) for r in records])
+        return (f"door unlocked {np.mean([r['unlocked'] == 'True' for r in records]):.0%}, "
+                f"hinge >= 1.5 rad {np.mean(hinge >= 1.5):.0%}")
+    if "max_package_shift_m" in records[0]:
+        shift = np.array([float(r["max_package_shift_m"]) for r in records])
+        return f"package shifted median {np.median(shift):.2f} m, 90th percentile {np.percentile(shift, 90):.2f} m"
+    return "-"
+
+
 def plot_hinge(recorder: EpisodeRecorder, path: Path, title: str) -> None:
     import matplotlib
 

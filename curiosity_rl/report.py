@@ -9,7 +9,8 @@ Writes, into the directory (or --out):
              experiments/ablations/rnd_*.yaml, critic_policy_obs.yaml): their intrinsic reward against the
              push door cw 100 runs', mean over seeds (thick) and each seed (thin)
   report.md  the table, beside the paper's reported numbers (each task's env class holds them: paper_results),
-             the runs, and last a verdict per paper claim (curiosity_rl/paper_claims.py)
+             the runs, a verdict per paper claim (curiosity_rl/paper_claims.py), and last the final
+             policies' diagnoses where <dir>/diagnose/ holds them (tools/diagnose_grid.py)
 
 A run's final success rate is the mean of `Metrics/success_rate` over its last --window iterations; it
 counts as successful when that exceeds --threshold (25%, the paper's 4.1). Standard deviations are over
@@ -30,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from curiosity_rl.diagnose import diagnoses_table
 from curiosity_rl.csv_logging import find_metrics, metrics_file, read_metrics
 from curiosity_rl.figures import save_figure
 from curiosity_rl.run_dir import CONFIG_FILE
@@ -381,6 +383,12 @@ def report(root: Path, out: Path | None = None, threshold: float = 0.25, window:
              f"included) at which the success rate's trailing {SMOOTH}-iteration mean reached the level.\n\n"
              + run_table(runs, window) + "\n")
     text += _claims_section(ev, out)
+    final_policies = diagnoses_table(root)
+    if final_policies:
+        text += ("\n## Final policies\n\nEach finished run's final checkpoint, diagnosed with the mean action "
+                 "(`tools/diagnose_grid.py`; its outputs under diagnose/<task>/<run>/): how episodes end, how far "
+                 "the base is from where it stood after the first step, what happened to the door or package.\n\n"
+                 + final_policies + "\n")
     (out / "report.md").write_text(text)
     return rows
 

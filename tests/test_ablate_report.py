@@ -153,6 +153,27 @@ class TestReport:
         _, mean, std = R._mean_std_curves(runs, "intrinsic", smooth=1)
         assert mean.tolist() == [3.0, 6.0] and std.tolist() == [1.0, 2.0]
 
+    def test_final_policies_table_from_the_diagnoses(self, tmp_path):
+        root = tmp_path / "grid"
+        _write_run(root, "push_door", "sparse_seed1", [0.0, 0.0, 0.0])
+        R.report(root, window=2)
+        assert "## Final policies" not in (root / "report.md").read_text()  # no diagnose/ yet
+        diag = root / "diagnose" / "push_door" / "sparse_seed1"
+        diag.mkdir(parents=True)
+        (diag / "summary.txt").write_text("# runs/fig4/push_door/sparse_seed1, model_2.pt; mean action; seed 7\n")
+        with open(diag / "episodes.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["end", "success", "final_base_travel_m", "max_hinge_rad", "unlocked"])
+            for end, success, travel, hinge, unlocked in [("time_out", True, 0.1, 1.6, True),
+                                                          ("time_out", False, 0.2, 0.0, False),
+                                                          ("collision", False, 0.3, 0.0, True),
+                                                          ("base_low", False, 0.4, 0.0, False)]:
+                writer.writerow([end, success, travel, hinge, unlocked])
+        R.report(root, window=2)
+        text = (root / "report.md").read_text()
+        assert ("| push_door/sparse_seed1 | model_2.pt | 4 | 25.0% | 50.0% / 25.0% / 25.0% | 0.25 [0.13, 0.37] | "
+                "door unlocked 50%, hinge >= 1.5 rad 25% |") in text
+
     def test_empty_directory_is_an_error(self, tmp_path, capsys):
         assert R.main([str(tmp_path)]) == 2
         assert "no runs" in capsys.readouterr().err
