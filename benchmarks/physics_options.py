@@ -24,7 +24,6 @@ import platform
 import time
 
 import mujoco
-import numpy as np
 import torch
 
 from curiosity_rl.config import EXPERIMENTS_DIR, load_task_config

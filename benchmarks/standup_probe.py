@@ -224,7 +224,6 @@ def cem(env, args, rng) -> tuple[np.ndarray, list[dict]]:
     names, lo, hi = parameter_bounds(args.keyframes)
     mean, std = (lo + hi) / 2, (hi - lo) / 4
     history = []
-    best, best_fit = mean, -np.inf
     for gen in range(args.generations):
         start = time.perf_counter()
         pop = np.clip(mean + std * rng.standard_normal((args.population, len(names))), lo, hi)
@@ -235,8 +234,6 @@ def cem(env, args, rng) -> tuple[np.ndarray, list[dict]]:
         up = rec.max_x_up.reshape(args.population, args.spawns).mean(axis=1)
         fitness = stood + 0.3 * rec.max_score.reshape(args.population, args.spawns).mean(axis=1)
         elite = np.argsort(fitness)[-args.elite:]
-        if fitness[elite[-1]] > best_fit:
-            best, best_fit = pop[elite[-1]].copy(), float(fitness[elite[-1]])
         mean = pop[elite].mean(axis=0)
         std = np.maximum(0.8 * std + 0.2 * pop[elite].std(axis=0), 0.02 * (hi - lo))
         row = {"generation": gen, "best_stood": float(stood.max()), "elite_stood": float(stood[elite].mean()),

@@ -8,7 +8,6 @@ network namespace); the input tests need no cluster.
 from __future__ import annotations
 
 import csv
-import os
 import subprocess
 import time
 
