@@ -252,6 +252,14 @@ def package_summary(records: list[dict]) -> str:
     return "\n".join(lines)
 
 
+SUMMARY_FILE = "summary.txt"
+
+
+def summary_header(source: str, stochastic: bool, seed: int) -> str:
+    """summary.txt's first line: what was rolled out (`<run>, <checkpoint>` or `random policy`), how, which seed."""
+    return f"# {source}; {'sampled actions' if stochastic else 'mean action'}; seed {seed}"
+
+
 def diagnoses_table(root: Path) -> str | None:
     """A markdown table of the diagnoses under root/diagnose/<task>/<run>/ (tools/diagnose_grid.py's layout),
     one row per run: success with the mean action, how episodes ended, how far the base went, what the task
@@ -268,7 +276,8 @@ def diagnoses_table(root: Path) -> str | None:
             records = list(csv.DictReader(f))
         if not records:
             continue
-        header = (path.parent / "summary.txt").read_text().split("\n", 1)[0] if (path.parent / "summary.txt").is_file() else ""
+        summary_path = path.parent / SUMMARY_FILE
+        header = summary_path.read_text().split("\n", 1)[0] if summary_path.is_file() else ""
         checkpoint = header.split(", ", 1)[1].split(";", 1)[0] if ", " in header else "?"
         ends = collections.Counter(r["end"] for r in records)
         n = len(records)
@@ -351,8 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         plot_hinge(recorder, out / "hinge.png", f"{args.run or args.task}")
     text = summary(recorder)
     source = "random policy" if args.random_policy else f"{args.run}, {find_checkpoint(args.run, args.checkpoint).name}"
-    action = "sampled actions" if args.stochastic else "mean action"
-    (out / "summary.txt").write_text(f"# {source}; {action}; seed {args.seed}\n{text}\n")
+    (out / SUMMARY_FILE).write_text(f"{summary_header(source, args.stochastic, args.seed)}\n{text}\n")
     print(text)
     print(f"written: {out}/episodes.csv, collisions.csv" + (", hinge.png" if recorder.task_kind == "door" else ""))
     return 0

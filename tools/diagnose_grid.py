@@ -49,8 +49,8 @@ def diagnose_grid(runs: Path, out: Path, episodes: int, seed: int) -> list[str]:
             lines.append(f"skipped {state.rel}: finished, but its final checkpoint is not here")
             continue
         target = out / state.rel
-        header = f"# {state.path}, {ckpt.name}; mean action; seed {seed}\n{episodes} episodes:"
-        if is_current(target / "summary.txt", header):
+        header = f"{diagnose.summary_header(f'{state.path}, {ckpt.name}', False, seed)}\n{episodes} episodes:"
+        if is_current(target / diagnose.SUMMARY_FILE, header):
             lines.append(f"up to date {state.rel}")
             continue
         code = diagnose.main(["--run", str(state.path), "--checkpoint", ckpt.name, "--episodes", str(episodes),
