@@ -6,7 +6,8 @@ whose one command is this module's job loop around the same `python -m curiosity
 local backend runs; its output goes to the same `<out>/logs/<task>/<run>.log`.
 
 The job loop (`python -m curiosity_rl.slurm --state ... -- <train args>`) makes a job loss-free:
-- USR1, sent to the batch shell only `--signal-s` seconds before the time limit, is forwarded to train.py as
+- USR1, sent to the batch shell only `--signal-s` seconds before the time limit (SLURM may send it up to 60 s
+  earlier; the job script ignores it until the loop's handler is installed), is forwarded to train.py as
   SIGTERM (train.py saves `model_<it>.pt` and exits 130); SIGTERM, which SLURM sends to every process of the
   job on preemption, is not forwarded (train.py has it already). Either way the loop then requeues the job with
   `scontrol requeue Incomplete $SLURM_JOB_ID` (a cancelled job is no longer incomplete and stays cancelled),
@@ -41,6 +42,8 @@ TOOLS = ("sbatch", "squeue", "scancel")
 FINISHED_STATES = {"COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "NODE_FAIL", "PREEMPTED", "BOOT_FAIL",
                    "DEADLINE", "OUT_OF_MEMORY", "SPECIAL_EXIT", "REVOKED"}
 # sbatch options the job script sets itself (or that would break one job per grid point).
+# How much earlier than --signal=B:USR1@<s> asks SLURM may send it ("resolution of event handling", man sbatch).
+SIGNAL_EARLY_S = 60
 RESERVED = {"job-name", "output", "error", "open-mode", "signal", "requeue", "no-requeue", "chdir", "parsable",
             "wrap", "array", "ntasks", "nodes", "input"}
 DEDICATED = {"partition": "--partition", "time": "--time", "cpus-per-task": "--cpus-per-task",
@@ -115,9 +118,10 @@ def check_args(args: argparse.Namespace) -> SlurmOptions | None:
         raise SlurmError(f"--signal-s must be between 1 and 65535 seconds, got {opts.signal_s}")
     if opts.poll_s <= 0:
         raise SlurmError(f"--poll-s must be > 0, got {opts.poll_s}")
-    if opts.time is not None and opts.signal_s >= parse_time(opts.time):
-        raise SlurmError(f"--signal-s {opts.signal_s} must be shorter than the time limit --time {opts.time} "
-                         f"({parse_time(opts.time)} s)")
+    if opts.time is not None and opts.signal_s + SIGNAL_EARLY_S >= parse_time(opts.time):
+        raise SlurmError(f"--signal-s {opts.signal_s} plus {SIGNAL_EARLY_S} s must be shorter than the time limit "
+                         f"--time {opts.time} ({parse_time(opts.time)} s): SLURM may send the warning up to "
+                         f"{SIGNAL_EARLY_S} s earlier than asked (man sbatch), before the job has started training")
     missing = [tool for tool in TOOLS if shutil.which(tool) is None]
     if missing:
         raise SlurmError(f"--backend slurm: {', '.join(missing)} not found on PATH; run on a machine with the "
@@ -205,7 +209,10 @@ def job_script(run, opts: SlurmOptions, retries: int) -> str:
     command = [sys.executable, "-m", "curiosity_rl.slurm", "--state", str(state.resolve()),
                "--run", str(run.run_dir.resolve()), "--log", str(run.log_path.resolve()),
                "--retries", str(retries), "--", *run.train_args]
-    lines += ["", f"export OMP_NUM_THREADS={run.threads}", "exec " + " \\\n    ".join(_option_lines(command)), ""]
+    # SLURM may send the warning up to 60 s early (man sbatch): ignored until the job loop has its handler
+    # (the ignore survives exec), an early USR1 cannot kill the job before anything is saved.
+    lines += ["", f"export OMP_NUM_THREADS={run.threads}", "trap '' USR1",
+              "exec " + " \\\n    ".join(_option_lines(command)), ""]
     return "\n".join(lines)
 
 

@@ -8,7 +8,9 @@ network namespace); the input tests need no cluster.
 from __future__ import annotations
 
 import csv
+import signal
 import subprocess
+import sys
 import time
 
 import pytest
@@ -20,10 +22,8 @@ from tests.slurm_cluster import ClusterUnavailable, SlurmCluster
 TINY_SETS = ["--set", "train.num_steps_per_env=4", "--set", "train.actor.hidden_dims=[8]",
              "--set", "train.critic.hidden_dims=[8]", "--set", "train.algorithm.num_mini_batches=1",
              "--set", "train.algorithm.num_learning_epochs=1"]
-# Long enough to still be training when SLURM's USR1 comes: SLURM checks time limits every ~30 s, so the
-# warning of --time 1 --signal-s 40 lands 20 to 50 s into the job (30 to 50 ms an iteration here). Not earlier:
-# on a loaded machine train.py took over 7 s to start, and a stop before it has its handlers saves nothing.
-REQUEUE_ITERATIONS = 2500
+# Long enough to still be training when the test sends USR1 (at iteration 20; 10 to 50 ms an iteration here).
+REQUEUE_ITERATIONS = 1000
 
 
 def _grid(out, *extra):
@@ -39,6 +39,12 @@ def _rows(run_dir):
 def _status(out):
     with open(out / "ablation_status.csv", newline="") as f:
         return {r["seed"]: r for r in csv.DictReader(f)}
+
+
+def _job_record(job_id):
+    """scontrol's record of a job (kept MinJobAge after it ends): its state, reason and exit code."""
+    shown = subprocess.run(["scontrol", "show", "job", job_id], capture_output=True, text=True)
+    return f"--- scontrol show job {job_id}\n{shown.stdout}{shown.stderr}"
 
 
 def _squeue(*args):
@@ -115,10 +121,13 @@ def test_rerun_skips_finished_runs_and_submits_nothing(grids, capsys):
     assert (out / "push_door" / "sparse_seed1" / "metrics.csv").stat().st_mtime_ns == before
 
 
-def test_time_limit_warning_saves_requeues_and_resumes(cluster, tmp_path, capsys):
+def test_usr1_warning_saves_requeues_and_resumes(cluster, tmp_path, capsys):
+    """What the time-limit warning does, with the warning sent by the test: SLURM may send --signal's USR1 up
+    to 60 s earlier than asked (man sbatch), so a short --time cannot time it; #SBATCH --signal=B:USR1@<s> is
+    checked in the job script above."""
     out = tmp_path / "grid"
     command = _grid(out, "--seeds", "3", "--max-iterations", str(REQUEUE_ITERATIONS), "--backend", "slurm",
-                    "--time", "1", "--signal-s", "40", "--poll-s", "1")
+                    "--time", "10", "--poll-s", "1")
     assert A.main([*command, "--detach"]) == 0
     assert "1 submitted" in capsys.readouterr().err
     # A second --detach while the job is queued or running follows it instead of submitting a duplicate.
@@ -126,19 +135,23 @@ def test_time_limit_warning_saves_requeues_and_resumes(cluster, tmp_path, capsys
     assert "1 job(s) already queued or running, 0 submitted" in capsys.readouterr().err
     (job_id,) = _squeue("--format", "%i").split()
     log = out / "logs" / "push_door" / "sparse_seed3.log"
-    deadline = time.time() + 300
-    released = False
+    deadline = time.time() + 240
+    warned = released = False
     while time.time() < deadline:
         listed = _squeue("--jobs", job_id, "--format", "%T %r").split()
         if not listed:
             break
-        # SLURM holds a requeued job ~2 minutes (reason BeginTime); start it now, with room to finish.
+        if not warned and f"it 20/{REQUEUE_ITERATIONS}" in log.read_text():
+            subprocess.run(["scancel", "--batch", "--signal=USR1", job_id], check=True)  # to the batch shell, as B:
+            warned = True
+        # SLURM holds a requeued job ~2 minutes (reason BeginTime); start it now.
         if not released and listed == ["PENDING", "BeginTime"]:
-            subprocess.run(["scontrol", "update", f"JobId={job_id}", "StartTime=now", "TimeLimit=10"], check=True)
+            subprocess.run(["scontrol", "update", f"JobId={job_id}", "StartTime=now"], check=True)
             released = True
         time.sleep(1)
     text = log.read_text()
-    assert released, f"the job was never requeued; log:\n{text[-3000:]}"
+    assert warned and released, (f"warned {warned}, requeued {released}; log:\n{text[-3000:]}\n{_job_record(job_id)}"
+                                 f"\n{cluster.log_tail('slurmctld.log', 30)}{cluster.log_tail('slurmd.log', 30)}")
     assert not _squeue("--jobs", job_id, "--format", "%T").strip(), "the resumed job did not finish in time"
     assert "got SIGUSR1" in text and "interrupted: saved model_" in text, text[-3000:]
     assert "requeued; it resumes from its last checkpoint" in text
@@ -149,6 +162,25 @@ def test_time_limit_warning_saves_requeues_and_resumes(cluster, tmp_path, capsys
     assert A.main(command) == 0
     assert "1 complete run(s) skipped" in capsys.readouterr().err
     assert _status(out)["3"]["status"] == "done"
+
+
+def test_job_script_survives_a_usr1_before_the_job_loop_has_its_handler(tmp_path):
+    """The job script's lines before its exec, then a Python that gets USR1 before it has a handler: alive."""
+    from curiosity_rl import slurm as S
+
+    args = A.build_parser().parse_args(_grid(tmp_path, "--seeds", "1", "--backend", "slurm"))
+    args.threads = 1
+    (run,) = A.build_grid(args)
+    script = S.job_script(run, S.SlurmOptions(), retries=1).splitlines()
+    prologue = script[:next(i for i, line in enumerate(script) if line.startswith("exec "))]
+    early = "import os, signal; os.kill(os.getpid(), signal.SIGUSR1); print('alive')"
+    probe = tmp_path / "probe.sh"
+    probe.write_text("\n".join([*prologue, f"exec {sys.executable} -c \"{early}\"", ""]))
+    done = subprocess.run(["bash", str(probe)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and done.stdout.strip() == "alive", (done.returncode, done.stdout, done.stderr)
+    # The same Python without the script's prologue dies of the signal: the probe can fail.
+    bare = subprocess.run([sys.executable, "-c", early], capture_output=True, text=True, timeout=60)
+    assert bare.returncode == -signal.SIGUSR1
 
 
 def test_failed_train_is_retried_in_the_job_then_reported(cluster, tmp_path, capsys):
@@ -183,6 +215,7 @@ def test_sbatch_refusal_comes_before_anything_is_written(cluster, tmp_path, caps
     (["--backend", "slurm", "--slurm-arg", "time=10"], "use --time instead"),
     (["--backend", "slurm", "--slurm-arg", "comment=a b"], "may not contain whitespace"),
     (["--backend", "slurm", "--time", "2", "--signal-s", "120"], "must be shorter than the time limit"),
+    (["--backend", "slurm", "--time", "2", "--signal-s", "60"], "up to 60 s earlier than asked"),
     (["--backend", "slurm", "--workers", "4"], "--workers applies to the local and ray backends"),
 ])
 def test_bad_input_is_refused_before_anything_is_written(tmp_path, capsys, flags, message):
