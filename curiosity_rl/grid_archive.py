@@ -6,7 +6,8 @@ likewise) and keeps per run: config.yaml, metrics.columns.xz (lossless), explora
 one, and archive.yaml (iterations, budget, thread counts, whether it finished, the checkpoint kept). An
 unfinished run keeps its last checkpoint only, so that `train --resume` continues it; of the finished runs
 only the best of each task and formulation (final success, the mean of the last 10 iterations) keeps its
-final checkpoint. progress.md lists every run.
+final checkpoint, without Adam's moments (slim_checkpoint: a third of the size; for play, evaluate and
+diagnose; a fork from it restarts the moments). progress.md lists every run.
 
 `restore` copies back every archived run that is missing under --runs or lags behind its archive (fewer
 metrics rows), inflating the metrics; a finished run comes back with a FINISHED marker, which ablate
@@ -29,6 +30,7 @@ from curiosity_rl.csv_logging import METRICS_NAMES, inflate_metrics, metrics_fil
     write_metrics_archive
 from curiosity_rl import exploration
 from curiosity_rl.exploration import EXPLORATION_FILE
+from curiosity_rl.slim_checkpoint import moments_dropped, write_without_moments
 
 ARCHIVE_RECORD = "archive.yaml"
 FINISHED_MARKER = R.FINISHED_MARKER  # a restored finished run whose checkpoint the archive did not keep
@@ -121,8 +123,12 @@ def _save_run(s: RunState, target: Path, keep_final: bool) -> str:
     for _, old in R.checkpoints(target):
         if keep is None or old.name != keep.name:
             old.unlink()
-    if keep is not None and not (target / keep.name).exists():
-        shutil.copy2(keep, target / keep.name)
+    if keep is not None and s.finished:
+        # A finished run is played, evaluated and diagnosed, not trained on: its checkpoint is kept slim.
+        if not (target / keep.name).exists() or not moments_dropped(target / keep.name):
+            write_without_moments(keep, target / keep.name)
+    elif keep is not None and not (target / keep.name).exists():
+        shutil.copy2(keep, target / keep.name)  # whole: train --resume continues from it
     cfg = yaml.safe_load((s.path / R.CONFIG_FILE).read_text())
     record = {"iterations": s.rows, "max_iterations": s.max_iterations, "finished": s.finished,
               f"final_success_last{FINAL_WINDOW}": round(s.final_success, 4),

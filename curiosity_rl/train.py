@@ -27,6 +27,7 @@ from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.registry import load_config
 from curiosity_rl.exploration import ExplorationRecorder
 from curiosity_rl.exploration import check_settings as check_exploration_settings
+from curiosity_rl.slim_checkpoint import moments_dropped
 
 REWARDS = ("curiosity", "sparse", "dense")
 PROFILES = ("cpu", "gpu")
@@ -106,6 +107,9 @@ def train(args: argparse.Namespace) -> Path:
         except RuntimeError as err:
             raise ConfigError(f"{checkpoint} does not fit this config's networks (train.actor, train.critic, "
                               f"rnd): {' '.join(str(err).split())[:300]}") from err
+        if moments_dropped(checkpoint):
+            print(f"note: {checkpoint} was kept without Adam's moments (an archived finished run); the "
+                  "optimizers start them again from zero, the networks and learning rate are the checkpoint's")
     recorder = None
     if rank.writes and cfg["run"]["exploration"]["enabled"]:  # checks the settings and a continued file
         start_at = runner.current_learning_iteration + 1 if checkpoint is not None else 0

@@ -4,10 +4,12 @@ continued from there."""
 from __future__ import annotations
 
 import pytest
+import torch
 
 from curiosity_rl import grid_archive as G
 from curiosity_rl import train as T
 from curiosity_rl.csv_logging import CsvLogWriter, read_metrics
+from curiosity_rl.slim_checkpoint import MOMENTS_DROPPED
 from tests.test_train import TINY
 
 ONE_THREAD = ["--set", "run.torch_threads=1", "--set", "env.sim.nthread=1"]
@@ -49,6 +51,18 @@ class TestSave:
         # the unfinished run keeps its last checkpoint; of the finished sparse seeds only the best keeps one
         assert [p.name for p in stopped.glob("model_*.pt")] == ["model_1.pt"]
         assert len(list(sparse1.glob("model_*.pt"))) + len(list(sparse2.glob("model_*.pt"))) == 1
+        # the finished run's checkpoint is slim: networks, RND and learning rate kept, Adam's moments dropped;
+        # the unfinished run's is whole, for train --resume
+        (kept,) = [*sparse1.glob("model_*.pt"), *sparse2.glob("model_*.pt")]
+        source = grid / "push_door" / kept.parent.name / kept.name
+        slim, whole = (torch.load(str(f), weights_only=False) for f in (kept, source))
+        assert slim[MOMENTS_DROPPED] and MOMENTS_DROPPED not in whole
+        assert slim["optimizer_state_dict"]["state"] == {} and whole["optimizer_state_dict"]["state"]
+        assert slim["optimizer_state_dict"]["param_groups"] == whole["optimizer_state_dict"]["param_groups"]
+        for key in ("actor_state_dict", "critic_state_dict", "rnd_state_dict")[:3 if "rnd_state_dict" in whole else 2]:
+            assert all(torch.equal(slim[key][k], whole[key][k]) for k in whole[key]), key
+        assert slim["iter"] == whole["iter"] and kept.stat().st_size < source.stat().st_size
+        assert (stopped / "model_1.pt").read_bytes() == (grid / "push_door" / stopped.name / "model_1.pt").read_bytes()
         progress = (archive / "progress.md").read_text()
         assert "push_door/curiosity_cw100_seed1 | 2 / 4 (unfinished)" in progress and "| 1 / 1 |" in progress
         assert read_metrics(stopped / "metrics.columns.xz") == read_metrics(grid / "push_door" / "curiosity_cw100_seed1" / "metrics.csv")
@@ -81,6 +95,12 @@ class TestRestore:
         seed = bare[0].name.rsplit("seed", 1)[1]
         assert _train(fresh, "--reward", "sparse", "--seed", seed, "--max-iterations", "2", "--resume") == 2
         assert "kept no checkpoint" in capsys.readouterr().err
+        # the finished run with a (slim) checkpoint trains on from it, saying its moments start from zero
+        (kept,) = [run for run in (fresh / "push_door").glob("sparse_seed*") if list(run.glob("model_*.pt"))]
+        seed = kept.name.rsplit("seed", 1)[1]
+        assert _train(fresh, "--reward", "sparse", "--seed", seed, "--max-iterations", "3", "--resume") == 0
+        assert "kept without Adam's moments" in capsys.readouterr().out
+        assert _iterations(kept) == [0, 1, 2]
 
     def test_a_run_further_along_here_is_left_alone(self, grid, tmp_path):
         archive = tmp_path / "archive"
@@ -109,3 +129,22 @@ def test_archive_record_has_threads_and_progress(grid, tmp_path):
     with open(tmp_path / "a" / "progress.md") as f:
         assert sum(1 for line in f if line.startswith("| push_door/")) == 3
 
+
+
+def test_a_slim_checkpoint_acts_and_rewards_curiosity_like_the_whole_one(grid, tmp_path):
+    """The curiosity run's model_1.pt without its moments: the same actions and the same intrinsic reward."""
+    from curiosity_rl.rollout import open_rollout
+    from curiosity_rl.slim_checkpoint import moments_dropped, write_without_moments
+
+    run = grid / "push_door" / "curiosity_cw100_seed1"
+    slim = tmp_path / "model_1.pt"
+    size = write_without_moments(run / "model_1.pt", slim)
+    assert moments_dropped(slim) and not moments_dropped(run / "model_1.pt")
+    assert size < 0.75 * (run / "model_1.pt").stat().st_size
+    outputs = []
+    for checkpoint in (run / "model_1.pt", slim):
+        env, policy, _ = open_rollout(run, None, num_envs=2, seed=5, checkpoint=str(checkpoint))
+        obs = env.get_observations()
+        outputs.append((policy(obs), policy.intrinsic_reward(obs)))
+    (whole_actions, whole_reward), (slim_actions, slim_reward) = outputs
+    assert torch.equal(whole_actions, slim_actions) and torch.equal(whole_reward, slim_reward)

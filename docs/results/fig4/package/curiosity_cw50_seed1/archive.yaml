@@ -1,7 +1,7 @@
-iterations: 665
+iterations: 1135
 max_iterations: 2000
 finished: false
 final_success_last10: 0.0
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_600.pt
+checkpoint: model_1100.pt

@@ -1,7 +1,7 @@
-iterations: 1374
+iterations: 1781
 max_iterations: 2000
 finished: false
 final_success_last10: 0.0
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_1300.pt
+checkpoint: model_1700.pt
