@@ -374,6 +374,47 @@ def save_to_archive(archive: Path | None, grid: list[GridRun], out_dir: Path, ru
         print(f"[ablate] archive: {line}", file=sys.stderr)
 
 
+def dry_run(grid: list[GridRun], out_dir: Path, archive: Path | None) -> int:
+    """Print what the grid would do, run by run, and the iterations left; writes nothing."""
+    if archive is not None and archive.exists() and not archive.is_dir():
+        print(f"error: --archive {archive} is a file; it names the grid archive's folder", file=sys.stderr)
+        return 2
+    counts = {"complete": 0, "resumes": 0, "new": 0}
+    left = 0
+    print(f"[ablate] dry run: {len(grid)} runs under {out_dir} (nothing is started or written)")
+    for run in grid:
+        done, _ = run.progress()
+        archived = _archived_rows(archive / _rel(run, out_dir)) if archive is not None else 0
+        start = max(done, archived)  # ablate restores a run whose archived copy is further along
+        if run.is_complete() or (archived >= run.max_iterations > done):
+            state, key = f"complete ({max(done, archived)}/{run.max_iterations})", "complete"
+        elif start > 0:
+            holder = archive / _rel(run, out_dir) if archived > done else run.run_dir
+            latest = R.latest_checkpoint(holder)
+            state = (f"{start}/{run.max_iterations} logged, resumes from "
+                     + (latest.name if latest is not None else "its first checkpoint (none saved yet)"))
+            key = "resumes"
+        else:
+            state, key = f"new (0/{run.max_iterations})", "new"
+        counts[key] += 1
+        left += 0 if key == "complete" else run.max_iterations - start
+        source = f"  [archive: {archived}, here: {done}]" if archive is not None and archived != done else ""
+        print(f"  {run.name:40s} {state}{source}")
+        if key != "complete":
+            command = run.command()[1:]
+            if key == "resumes" and "--resume" not in command:
+                command.append("--resume")  # restored from the archive first, then resumed
+            print(f"      {' '.join(command)}")
+    print(f"[ablate] {counts['complete']} complete, {counts['resumes']} to resume, {counts['new']} new; "
+          f"{left} iterations to go")
+    return 0
+
+
+def _archived_rows(run_dir: Path) -> int:
+    path = metrics_file(run_dir)
+    return len(read_metrics(path)) if path is not None else 0
+
+
 def _rel(run: GridRun, out_dir: Path) -> Path:
     return run.run_dir.relative_to(out_dir)
 
@@ -406,6 +447,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray)")
     parser.add_argument("--retries", type=int, default=1, help="retries of a failed run")
     parser.add_argument("--out", required=True, help="root of the grid's run directories")
+    parser.add_argument("--dry-run", action="store_true",
+                        help="list each run's state (complete, resumes at, new; with --archive what the archive "
+                             "holds) and its train command, then exit: nothing is started or written")
     S.add_arguments(parser)
     return parser
 
@@ -426,6 +470,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     out_dir = Path(args.out)
+    if args.dry_run:
+        return dry_run(grid, out_dir, args.archive)
     if args.archive is not None:
         from curiosity_rl import grid_archive as G
 

@@ -62,3 +62,29 @@ def test_launchers_side_by_side_keep_each_others_rows(tmp_path):
     rows = _status_rows(tmp_path)
     assert len(rows) == 6 * 20 and {r["task"] for r in rows} == set(tasks)
     assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_dry_run_lists_each_runs_state_and_writes_nothing(tmp_path, capsys):
+    from curiosity_rl import train as T
+    from tests.test_train import TINY
+
+    out, archive = tmp_path / "runs", tmp_path / "archive"
+    assert A.main(_grid(out, "--rewards", "sparse", "--seeds", "1", "--archive", str(archive))) == 0
+    # seed 2 stopped after one of its two iterations (model_0.pt kept, no final export)
+    assert T.main(["--run-dir", str(out), *TINY, "--task", "push_door", "--reward", "sparse", "--seed", "2",
+                   "--max-iterations", "1", "--set", "run.torch_threads=1", "--set", "env.sim.nthread=1"]) == 0
+    (out / "push_door" / "sparse_seed2" / "policy.onnx").unlink()
+    before = sorted((p, p.stat().st_mtime_ns) for p in tmp_path.rglob("*"))
+    capsys.readouterr()
+    assert A.main(_grid(out, "--rewards", "sparse", "--seeds", "1-3", "--archive", str(archive), "--dry-run")) == 0
+    text = capsys.readouterr().out
+    assert "push_door/sparse_seed1" in text and "complete (2/2)" in text
+    assert "1/2 logged, resumes from model_0.pt" in text and "new (0/2)" in text
+    assert "1 complete, 1 to resume, 1 new; 3 iterations to go" in text
+    assert "--seed 2" in text and "--resume" in text.split("--seed 2", 1)[1].split("\n", 1)[0]
+    # a fresh clone: the archive's finished run counts as complete, nothing else is there yet
+    assert A.main(_grid(tmp_path / "fresh", "--rewards", "sparse", "--seeds", "1-2", "--archive", str(archive),
+                        "--dry-run")) == 0
+    text = capsys.readouterr().out
+    assert "complete (2/2)  [archive: 2, here: 0]" in text and "1 complete, 0 to resume, 1 new" in text
+    assert sorted((p, p.stat().st_mtime_ns) for p in tmp_path.rglob("*")) == before  # nothing written
