@@ -41,3 +41,34 @@ def write_without_moments(source: str | Path, target: str | Path) -> int:
 def moments_dropped(path: str | Path) -> bool:
     """Whether the checkpoint at `path` was written by write_without_moments."""
     return bool(torch.load(str(path), map_location="cpu", weights_only=False).get(MOMENTS_DROPPED, False))
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog="python -m curiosity_rl.slim_checkpoint",
+                                     description="Rewrite checkpoints in place without Adam's moments (for play, "
+                                                 "evaluate, diagnose, explore; not for resuming a run)")
+    parser.add_argument("checkpoints", nargs="+", type=Path, help="model_<it>.pt files")
+    args = parser.parse_args(argv)
+    bad = [str(p) for p in args.checkpoints if not p.is_file() or p.suffix != ".pt"]
+    if bad:  # all refused before any is rewritten
+        print(f"error: not checkpoint files (model_<it>.pt): {', '.join(bad)}", file=sys.stderr)
+        return 2
+    for path in args.checkpoints:
+        try:
+            if moments_dropped(path):
+                print(f"{path}: already without moments ({path.stat().st_size / 1e6:.2f} MB)")
+                continue
+            before = path.stat().st_size
+            after = write_without_moments(path, path)
+        except Exception as err:  # noqa: BLE001 - a file torch cannot read is reported, the rest go on
+            print(f"error: {path}: {' '.join(str(err).split())[:200]}", file=sys.stderr)
+            return 1
+        print(f"{path}: {before / 1e6:.2f} -> {after / 1e6:.2f} MB")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

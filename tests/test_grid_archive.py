@@ -148,3 +148,18 @@ def test_a_slim_checkpoint_acts_and_rewards_curiosity_like_the_whole_one(grid, t
         outputs.append((policy(obs), policy.intrinsic_reward(obs)))
     (whole_actions, whole_reward), (slim_actions, slim_reward) = outputs
     assert torch.equal(whole_actions, slim_actions) and torch.equal(whole_reward, slim_reward)
+
+
+def test_slim_checkpoint_command_rewrites_in_place_once_and_refuses_non_checkpoints(grid, tmp_path, capsys):
+    import shutil
+
+    from curiosity_rl import slim_checkpoint as S
+
+    ckpt = tmp_path / "model_1.pt"
+    shutil.copy2(grid / "push_door" / "curiosity_cw100_seed1" / "model_1.pt", ckpt)
+    (tmp_path / "notes.txt").write_text("")
+    assert S.main([str(ckpt), str(tmp_path / "notes.txt")]) == 2
+    assert "not checkpoint files" in capsys.readouterr().err and not S.moments_dropped(ckpt)  # nothing rewritten
+    assert S.main([str(ckpt)]) == 0 and S.moments_dropped(ckpt)
+    assert " -> " in capsys.readouterr().out
+    assert S.main([str(ckpt)]) == 0 and "already without moments" in capsys.readouterr().out
