@@ -1,7 +1,7 @@
-iterations: 124
+iterations: 540
 max_iterations: 2000
 finished: false
-final_success_last10: 0.0
+final_success_last10: 0.0008
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_100.pt
+checkpoint: model_500.pt

@@ -1,7 +1,7 @@
-iterations: 439
+iterations: 850
 max_iterations: 2000
 finished: false
 final_success_last10: 0.0
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_400.pt
+checkpoint: model_800.pt
