@@ -376,9 +376,6 @@ def save_to_archive(archive: Path | None, grid: list[GridRun], out_dir: Path, ru
 
 def dry_run(grid: list[GridRun], out_dir: Path, archive: Path | None) -> int:
     """Print what the grid would do, run by run, and the iterations left; writes nothing."""
-    if archive is not None and archive.exists() and not archive.is_dir():
-        print(f"error: --archive {archive} is a file; it names the grid archive's folder", file=sys.stderr)
-        return 2
     counts = {"complete": 0, "resumes": 0, "new": 0}
     left = 0
     print(f"[ablate] dry run: {len(grid)} runs under {out_dir} (nothing is started or written)")
@@ -470,14 +467,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     out_dir = Path(args.out)
+    if args.archive is not None and args.archive.exists() and not args.archive.is_dir():
+        print(f"error: --archive {args.archive} is a file; it names the grid archive's folder", file=sys.stderr)
+        return 2
     if args.dry_run:
         return dry_run(grid, out_dir, args.archive)
     if args.archive is not None:
         from curiosity_rl import grid_archive as G
 
-        if args.archive.exists() and not args.archive.is_dir():
-            print(f"error: --archive {args.archive} is a file; it names the grid archive's folder", file=sys.stderr)
-            return 2
         if args.archive.is_dir():
             for line in G.restore(args.archive, out_dir, only={_rel(run, out_dir) for run in grid}):
                 print(f"[ablate] archive: {line}", file=sys.stderr)
