@@ -73,6 +73,16 @@ class Run:
         minutes = float(self.wall_s[i]) / 60 if self.wall_s is not None else float("nan")
         return int(self.iteration[i]), minutes
 
+    def peak(self, smooth: int = SMOOTH) -> tuple[float, int] | None:
+        """(value, iteration) of the highest trailing `smooth`-iteration mean of the success rate, the first
+        iteration where it is tied; None when no iteration logged one. Tells a run that found the task and lost
+        it from one that never found it."""
+        curve = _smooth(self.success, smooth)
+        if not np.isfinite(curve).any():
+            return None
+        i = int(np.nanargmax(curve))
+        return float(curve[i]), int(self.iteration[i])
+
 
 def _column(rows: list[dict], key: str) -> np.ndarray:
     return np.array([float(r[key]) if r.get(key) not in (None, "") else np.nan for r in rows])
@@ -175,14 +185,23 @@ def _milestone(run: Run, level: float) -> str:
     return "not reached" if hit is None else f"it {hit[0]} ({hit[1]:.1f} min)"
 
 
+def _peak(run: Run) -> str:
+    peak = run.peak()
+    if peak is None:
+        return "-"
+    return "none" if peak[0] == 0 else f"{100 * peak[0]:.1f}% at it {peak[1]}"  # one decimal: small peaks matter
+
+
 def run_table(runs: list[Run], window: int) -> str:
-    """One line per run: budget, final success and when the 10-iteration success mean first reached 50 / 90%."""
-    lines = ["| run | iterations | wall (min) | final success | success >= 0.5 first | >= 0.9 first |",
-             "|---|---|---|---|---|---|"]
+    """One line per run: budget, final success, its peak (the 10-iteration mean's highest, and where) and when
+    that mean first reached 50 / 90%."""
+    lines = ["| run | iterations | wall (min) | final success | peak success | success >= 0.5 first | >= 0.9 first |",
+             "|---|---|---|---|---|---|---|"]
     for run in sorted(runs, key=lambda r: (r.task, _sort_key(r.formulation), r.seed)):
         wall = "-" if run.wall_s is None else f"{run.wall_s[-1] / 60:.1f}"
         lines.append(f"| {run.task}/{run.formulation}_seed{run.seed} | {int(run.iteration[-1]) + 1} | {wall} | "
-                     f"{_pct(run.final_success(window))} | {_milestone(run, 0.5)} | {_milestone(run, 0.9)} |")
+                     f"{_pct(run.final_success(window))} | {_peak(run)} | {_milestone(run, 0.5)} | "
+                     f"{_milestone(run, 0.9)} |")
     return "\n".join(lines)
 
 
@@ -379,8 +398,10 @@ def report(root: Path, out: Path | None = None, threshold: float = 0.25, window:
         plot_fig5(runs, rows, threshold, window, out / "fig5.png")
         plot_fig8(runs, rows, threshold, window, out / "fig8.png")
     text = markdown(rows, threshold, window, root)
-    text += ("\n## Runs\n\nMilestones: first iteration (and wall-clock minutes since the run started, resumes "
-             f"included) at which the success rate's trailing {SMOOTH}-iteration mean reached the level.\n\n"
+    text += (f"\n## Runs\n\nPeak success: the highest trailing {SMOOTH}-iteration mean of the success rate and the "
+             "iteration it ends at (a run that found the task and lost it shows a peak above its final success). "
+             "Milestones: first iteration (and wall-clock minutes since the run started, resumes "
+             f"included) at which that mean reached the level.\n\n"
              + run_table(runs, window) + "\n")
     text += _claims_section(ev, out)
     final_policies = diagnoses_table(root)

@@ -187,3 +187,21 @@ def test_milestones_use_the_trailing_mean_and_wall_clock(tmp_path):
     assert run.first_reached(0.5, smooth=2) == (2, pytest.approx(2 / 60))  # (0.6 + 1.0) / 2 at iteration 2
     assert run.first_reached(0.99, smooth=3) is None
     assert "| push_door/curiosity_cw100_seed1 | 4 |" in R.run_table([run], window=2)
+
+
+def test_peak_success_tells_a_run_that_found_the_task_and_lost_it(tmp_path):
+    root = tmp_path / "grid"
+    _write_run(root, "package", "curiosity_cw50_seed3", [0.0, 0.2, 0.4, 0.3, 0.0, 0.0])
+    (run,) = R.find_runs(root)
+    assert run.peak(smooth=1) == (pytest.approx(0.4), 2)
+    assert run.peak(smooth=2) == (pytest.approx(0.35), 3)  # (0.4 + 0.3) / 2 ends at iteration 3
+    row = next(line for line in R.run_table([run], window=2).splitlines() if "cw50_seed3" in line)
+    value, iteration = run.peak()
+    assert row.split(" | ")[3:5] == ["0%", "22.5% at it 3"]
+    assert (value, iteration) == (pytest.approx(0.225), 3)  # the first 4 iterations averaged: 0.9 / 4
+    never = R.Run(task="package", formulation="sparse", seed=1, iteration=np.arange(3),
+                success=np.full(3, np.nan), task_reward=np.zeros(3), intrinsic=None)
+    assert never.peak() is None
+    _write_run(root, "package", "sparse_seed1", [0.0, 0.0, 0.0])
+    sparse = next(run for run in R.find_runs(root) if run.formulation == "sparse")
+    assert "| 0% | none |" in R.run_table([sparse], window=2)
