@@ -15,6 +15,42 @@ COVERAGE_GRID = 20  # cells per axis of the coverage grid
 
 
 # ---------------------------------------------------------------------------------------------- options
+@dataclass(frozen=True)
+class Condition:
+    """`dim < value` or `dim > value` on one curiosity-state or context dimension (explore --share)."""
+
+    dim: str
+    op: str  # "<" or ">"
+    value: float
+
+    def label(self) -> str:
+        return f"{self.dim} {self.op} {self.value:g}"
+
+    def holds(self, values: np.ndarray) -> np.ndarray:
+        return values < self.value if self.op == "<" else values > self.value
+
+
+def parse_conditions(text: str, names: list[str]) -> tuple[Condition, ...]:
+    """`"a<0.75,b>1.5"` as Conditions; each name one of `names`, each value a number."""
+    conditions = []
+    for item in text.split(","):
+        ops = [op for op in "<>" if op in item]
+        parts = item.split(ops[0]) if len(ops) == 1 else []
+        if len(parts) != 2 or not parts[0].strip():
+            raise ExplorationError(f"--share takes 'dim<value' or 'dim>value' items separated by commas, got {item!r}")
+        dim = parts[0].strip()
+        if dim not in names:
+            raise ExplorationError(f"--share: unknown dimension {dim!r}; known: {names}")
+        try:
+            value = float(parts[1])
+        except ValueError:
+            raise ExplorationError(f"--share: {parts[1].strip()!r} in {item!r} is not a number") from None
+        if not np.isfinite(value):
+            raise ExplorationError(f"--share: the value in {item!r} must be finite")
+        conditions.append(Condition(dim, ops[0], value))
+    return tuple(conditions)
+
+
 def parse_pairs(text: str, names: list[str]) -> tuple[tuple[str, str], ...]:
     """`"a:b,c:d"` as ((a, b), (c, d)), each name one of `names` (dim names hold spaces, never ':' or ',')."""
     pairs = []
@@ -87,6 +123,30 @@ def mean_success(rows: list[dict], lo: int, hi: int, column: str = "Metrics/succ
     values = [float(r[column]) for r in rows
               if r.get(column) not in (None, "") and lo <= int(float(r["iteration"])) <= hi]
     return float(np.mean(values)) if values else None
+
+
+STAGE_QUANTILES = (0.1, 0.5, 0.9)
+
+
+def stage_statistics(values: np.ndarray, stage: Stage) -> dict[str, float]:
+    """Min, 10/50/90% quantiles and max of one dimension's samples in a stage (NaN for a stage without
+    snapshots).
+
+    Args:
+        values: (S, M) samples of the dimension per snapshot.
+    """
+    x = values[stage.snapshots].ravel()
+    if x.size == 0:
+        return {"min": np.nan, **{f"p{round(100 * q)}": np.nan for q in STAGE_QUANTILES}, "max": np.nan}
+    quantiles = np.quantile(x, STAGE_QUANTILES)
+    return {"min": float(x.min()), **{f"p{round(100 * q)}": float(v) for q, v in zip(STAGE_QUANTILES, quantiles)},
+            "max": float(x.max())}
+
+
+def stage_share(values: np.ndarray, stage: Stage, condition: Condition) -> float:
+    """Share of a stage's samples for which the condition holds (NaN for a stage without snapshots)."""
+    x = values[stage.snapshots].ravel()
+    return float(condition.holds(x).mean()) if x.size else float("nan")
 
 
 # ---------------------------------------------------------------------------------------------- visitation

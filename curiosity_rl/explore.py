@@ -20,6 +20,12 @@ Three pictures, one row per 2-D pair of dimensions (default: the task's `pairs`;
       over the ranges visited by the samples up to each snapshot, one line per run (all runs of a task in
       one figure); coverage_<task>.csv holds the same curves as numbers.
 
+And numbers per training stage (the visitation panels' stages), one row per run, stage and dimension:
+  stages_<task>.csv  iterations, mean training success, sample count, and each dimension's min, 10/50/90%
+      quantiles and max over the stage's samples.
+  shares_<task>.csv  with --share "dim<value,dim2>value": the share of each stage's samples meeting each
+      condition (e.g. --share "camera-package distance<0.75": how much of a stage was spent at the package).
+
 The PNGs go to --out (default <run>/explore/ for a single run; required for several); their paths are
 printed. Bad input (a directory without snapshots, an unknown dim, a malformed option) writes nothing and
 exits with status 2.
@@ -55,6 +61,7 @@ class Run:
     rows: list[dict]
     stem: str = ""                                             # file name prefix, unique among the runs
     pairs: tuple[tuple[str, str], ...] = ()
+    conditions: tuple[maps.Condition, ...] = ()               # --share's
     rnd_modules: list[tuple[int, str, object]] = field(default_factory=list)  # (iteration, source, module)
     notes: list[str] = field(default_factory=list)
 
@@ -143,6 +150,8 @@ def plan(args: argparse.Namespace) -> tuple[list[Run], Path, list[int] | None]:
         run.pairs = run.snapshots.pairs if args.pairs is None else maps.parse_pairs(args.pairs, names)
         if not run.pairs:
             raise ExplorationError(f"{run.path}: its task names no default pairs; pass --pairs (dims: {names})")
+        if args.share is not None:
+            run.conditions = maps.parse_conditions(args.share, names)
         plan_novelty(run, requested)
     for task_runs in by_task(runs).values():
         for run in task_runs[1:]:  # a coverage figure's panels: the first run's pairs, which all must have
@@ -300,7 +309,48 @@ def draw(runs: list[Run], out: Path, stages: int | None, edges: list[int] | None
     for task, task_runs in by_task(runs).items():
         emit(draw_coverage(task, task_runs, out / f"coverage_{task}.png"))
         emit(write_coverage(task_runs, out / f"coverage_{task}.csv"))
+        staged = [(run, stages_of(run, stages, edges)) for run in task_runs]
+        emit(write_stages(staged, out / f"stages_{task}.csv"))
+        if task_runs[0].conditions:
+            emit(write_shares(staged, out / f"shares_{task}.csv"))
     return written
+
+
+def _stage_columns(run: Run, stage: maps.Stage) -> list:
+    success = maps.mean_success(run.rows, stage.lo, stage.hi)
+    return [run.name, stage.lo, stage.hi, "" if success is None else f"{success:.4f}",
+            len(stage.snapshots) * run.snapshots.samples.shape[1]]
+
+
+def write_stages(staged: list[tuple[Run, list[maps.Stage]]], path: Path) -> Path:
+    """Per run, stage and dimension: the samples' min, 10/50/90% quantiles and max."""
+    import csv
+
+    keys = ["min"] + [f"p{round(100 * q)}" for q in maps.STAGE_QUANTILES] + ["max"]
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["run", "first iteration", "last iteration", "success", "samples", "dim"] + keys)
+        for run, stages in staged:
+            for stage in stages:
+                for column, dim in enumerate(run.snapshots.dims):
+                    stats = maps.stage_statistics(run.snapshots.samples[:, :, column], stage)
+                    writer.writerow(_stage_columns(run, stage) + [dim.name] + [f"{stats[k]:.4g}" for k in keys])
+    return path
+
+
+def write_shares(staged: list[tuple[Run, list[maps.Stage]]], path: Path) -> Path:
+    """Per run, stage and --share condition: the share of the stage's samples meeting it."""
+    import csv
+
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["run", "first iteration", "last iteration", "success", "samples", "condition", "share"])
+        for run, stages in staged:
+            for stage in stages:
+                for condition in run.conditions:
+                    share = maps.stage_share(run.values(condition.dim), stage, condition)
+                    writer.writerow(_stage_columns(run, stage) + [condition.label(), f"{share:.4f}"])
+    return path
 
 
 def write_coverage(runs: list[Run], path: Path) -> Path:
@@ -329,6 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--stages", type=int, default=None, help=f"equal shares of the snapshots (default {DEFAULT_STAGES})")
     parser.add_argument("--stage-edges", default=None, help="iteration edges of the stages instead, e.g. 0,250,500")
     parser.add_argument("--checkpoints", default=None, help="iterations of the novelty maps, e.g. 200,600,1000")
+    parser.add_argument("--share", default=None,
+                        help='conditions for shares_<task>.csv, e.g. "camera-package distance<0.75,package height<0.7"')
     parser.add_argument("--bins", type=int, default=40, help="cells per axis of the histograms and novelty grids")
     return parser
 

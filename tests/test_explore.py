@@ -112,6 +112,34 @@ def test_parse_pairs():
             maps.parse_pairs(bad, names)
 
 
+def test_parse_conditions():
+    names = ["hinge angle", "camera-package distance"]
+    assert maps.parse_conditions("camera-package distance<0.75, hinge angle > 1.5", names) == (
+        maps.Condition("camera-package distance", "<", 0.75), maps.Condition("hinge angle", ">", 1.5))
+    assert maps.Condition("hinge angle", ">", 1.5).label() == "hinge angle > 1.5"
+    with pytest.raises(ExplorationError, match=r"unknown dimension 'door'; known: \['hinge angle'"):
+        maps.parse_conditions("door<1", names)
+    with pytest.raises(ExplorationError, match="'x' in 'hinge angle<x' is not a number"):
+        maps.parse_conditions("hinge angle<x", names)
+    for bad in ("hinge angle", "hinge angle=1", "hinge angle<1>2", "<1", "hinge angle<nan"):
+        with pytest.raises(ExplorationError, match="--share"):
+            maps.parse_conditions(bad, names)
+
+
+def test_stage_statistics_and_shares_of_hand_made_samples():
+    values = np.arange(12, dtype=float).reshape(4, 3)  # 4 snapshots of 3 samples: 0..11
+    first, second = maps.stages_by_edges(np.array([0, 10, 20, 30]), [0, 20, 30])
+    assert maps.stage_statistics(values, first) == {"min": 0.0, "p10": pytest.approx(0.5), "p50": 2.5,
+                                                    "p90": pytest.approx(4.5), "max": 5.0}
+    assert maps.stage_statistics(values, second)["p50"] == 8.5
+    below = maps.Condition("x", "<", 2.0)
+    assert maps.stage_share(values, first, below) == pytest.approx(2 / 6)  # 0 and 1 of 0..5
+    assert maps.stage_share(values, second, maps.Condition("x", ">", 10.0)) == pytest.approx(1 / 6)  # 11
+    empty = maps.stages_by_edges(np.array([0, 10]), [50, 60])[0]
+    assert np.isnan(maps.stage_share(values, empty, below))
+    assert all(np.isnan(v) for v in maps.stage_statistics(values, empty).values())
+
+
 def test_pick_iterations_spread_with_the_last():
     assert maps.pick_iterations(np.array([0, 2, 4])) == [0, 2, 4]
     picked = maps.pick_iterations(np.arange(20) * 100)
@@ -155,7 +183,7 @@ def test_one_run_draws_three_pictures_into_its_explore_folder(runs, capsys):
     assert _pngs(out) == names
     assert all((out / n).read_bytes()[:4] == PNG for n in names)
     printed = capsys.readouterr().out.split()
-    assert sorted(printed) == sorted(str(out / n) for n in names + ["coverage_push_door.csv"])
+    assert sorted(printed) == sorted(str(out / n) for n in names + ["coverage_push_door.csv", "stages_push_door.csv"])
 
 
 def test_several_runs_share_a_coverage_figure_and_sparse_has_no_novelty(runs, tmp_path, capsys):
@@ -174,6 +202,30 @@ def test_several_runs_share_a_coverage_figure_and_sparse_has_no_novelty(runs, tm
         curve = maps.coverage_curve(run.values("hinge angle"), run.values("handle velocity"),
                                     run.limits("hinge angle"), run.limits("handle velocity"))
         np.testing.assert_allclose([float(r["hinge angle : handle velocity"]) for r in mine], curve, atol=1e-4)
+    assert not (out / "shares_push_door.csv").exists()  # only with --share
+
+
+def test_stages_and_shares_tables_follow_the_samples(runs, tmp_path):
+    import csv
+    out = tmp_path / "tables"
+    assert X.main([*map(str, runs), "--out", str(out), "--stage-edges", "0,3,6",
+                   "--share", "hinge angle>0.001,handle angle<0.1"]) == 0
+    stages = list(csv.DictReader((out / "stages_push_door.csv").open()))
+    shares = list(csv.DictReader((out / "shares_push_door.csv").open()))
+    for path in runs:
+        run = X.load_run(path)
+        dims = [d.name for d in run.snapshots.dims]
+        mine = [r for r in stages if r["run"] == run.name]
+        assert len(mine) == 2 * len(dims) and [r["dim"] for r in mine[:len(dims)]] == dims
+        row = next(r for r in mine if r["first iteration"] == "3" and r["dim"] == "hinge angle")
+        late = run.values("hinge angle")[run.snapshots.iterations >= 3].ravel()
+        assert (row["last iteration"], int(row["samples"])) == ("6", late.size)
+        assert float(row["max"]) == pytest.approx(late.max(), rel=1e-3, abs=1e-6)
+        assert float(row["p50"]) == pytest.approx(np.median(late), rel=1e-3, abs=1e-6)
+        row = next(r for r in shares if r["run"] == run.name and r["first iteration"] == "0"
+                   and r["condition"] == "handle angle < 0.1")
+        early = run.values("handle angle")[run.snapshots.iterations < 3].ravel()
+        assert float(row["share"]) == pytest.approx(np.mean(early < 0.1), abs=1e-4)
 
 
 def test_checkpoints_take_packed_modules_else_model_files(runs):
@@ -206,6 +258,8 @@ def test_a_directory_without_snapshots_is_refused(tmp_path, capsys):
     (["--checkpoints", "3"], "no RND module of iteration 3; packed RND modules at iterations [0, 2, 4], "
                              "checkpoints model_<it>.pt at [0, 5]"),
     (["--bins", "1"], "--bins must be >= 2"),
+    (["--share", "door<1"], "--share: unknown dimension 'door'"),
+    (["--share", "hinge angle=1"], "--share takes 'dim<value' or 'dim>value' items"),
 ])
 def test_bad_options_are_refused_and_nothing_is_written(runs, tmp_path, capsys, options, message):
     assert X.main([str(runs[0]), "--out", str(tmp_path / "out"), *options]) == 2
