@@ -104,10 +104,21 @@ def save(runs_root: Path, archive: Path, only: set[Path] | None = None) -> list[
         lines.append(_save_run(s, archive / s.rel, keep_final=s.rel in keep_final))
     for rel, s in archived.items():  # a finished run that lost its place as the best gives its checkpoint up
         if rel not in {x.rel for x in states} and s.finished and rel not in keep_final:
-            for _, ckpt in R.checkpoints(s.path):
-                ckpt.unlink()
+            _drop_checkpoints(s.path)
     write_progress(archive)
     return lines
+
+
+def _drop_checkpoints(run: Path) -> None:
+    """Remove an archived run's checkpoints, and say so in its archive record (progress.md reads it)."""
+    dropped = [ckpt for _, ckpt in R.checkpoints(run)]
+    for ckpt in dropped:
+        ckpt.unlink()
+    record_path = run / ARCHIVE_RECORD
+    if dropped and record_path.is_file():
+        record = yaml.safe_load(record_path.read_text())
+        record["checkpoint"] = None
+        record_path.write_text(yaml.safe_dump(record, sort_keys=False))
 
 
 def _save_run(s: RunState, target: Path, keep_final: bool) -> str:

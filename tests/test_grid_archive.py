@@ -3,8 +3,13 @@ continued from there."""
 
 from __future__ import annotations
 
+import csv
+import shutil
+from pathlib import Path
+
 import pytest
 import torch
+import yaml
 
 from curiosity_rl import grid_archive as G
 from curiosity_rl import train as T
@@ -66,6 +71,27 @@ class TestSave:
         progress = (archive / "progress.md").read_text()
         assert "push_door/curiosity_cw100_seed1 | 2 / 4 (unfinished)" in progress and "| 1 / 1 |" in progress
         assert read_metrics(stopped / "metrics.columns.xz") == read_metrics(grid / "push_door" / "curiosity_cw100_seed1" / "metrics.csv")
+
+    def test_a_run_that_loses_its_place_as_the_best_gives_up_its_checkpoint_in_its_record_too(self, grid, tmp_path):
+        runs, archive = tmp_path / "runs", tmp_path / "archive"
+        shutil.copytree(grid, runs)
+        seed1, seed2 = (f"push_door/sparse_seed{s}" for s in (1, 2))
+        G.save(runs, archive, only={Path(seed1)})
+        assert len(list((archive / seed1).glob("model_*.pt"))) == 1  # alone, it is the best
+        rows = read_metrics(runs / seed2 / "metrics.csv")  # seed 2 now ends successful
+        for row in rows:
+            row["Metrics/success_rate"] = "1.0"
+        with (runs / seed2 / "metrics.csv").open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        G.save(runs, archive, only={Path(seed2)})
+        assert not list((archive / seed1).glob("model_*.pt"))
+        assert len(list((archive / seed2).glob("model_*.pt"))) == 1
+        assert yaml.safe_load((archive / seed1 / "archive.yaml").read_text())["checkpoint"] is None
+        progress = (archive / "progress.md").read_text()
+        assert f"| {seed1} | 2 / 2 | 0.0% | 1 / 1 | - |" in progress
+        assert f"| {seed2} | 2 / 2 | 100.0% | 1 / 1 | model_" in progress
 
     def test_refusals(self, grid, tmp_path):
         (tmp_path / "file").write_text("")
