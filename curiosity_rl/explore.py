@@ -334,7 +334,8 @@ def write_stages(staged: list[tuple[Run, list[maps.Stage]]], path: Path) -> Path
             for stage in stages:
                 for column, dim in enumerate(run.snapshots.dims):
                     stats = maps.stage_statistics(run.snapshots.samples[:, :, column], stage)
-                    writer.writerow(_stage_columns(run, stage) + [dim.name] + [f"{stats[k]:.4g}" for k in keys])
+                    # + 0.0 turns a -0.0 quantile into 0.0, which prints as "0", not "-0"
+                    writer.writerow(_stage_columns(run, stage) + [dim.name] + [f"{stats[k] + 0.0:.4g}" for k in keys])
     return path
 
 
