@@ -7,8 +7,9 @@ ablations, which are compared with the push door cw 100 runs of the grid.
 A run is successful when its final success (mean `Metrics/success_rate` of its last FINAL_WINDOW
 iterations) exceeds 25% (the paper's 4.1). A run is complete when its last logged iteration is
 `run.max_iterations - 1` of its config.yaml and that budget is at least the plan's (without a config.yaml: the
-plan's budget). Verdicts: "reproduced" / "not reproduced" once every part has its planned complete runs (a
-part decided "not reproduced" decides its claim), else "pending"; every row gives the measured numbers, those
+plan's budget). Verdicts: "reproduced" / "not reproduced" once every part has its planned complete runs, or
+has enough of them that the rest cannot change its count's verdict (a part decided "not reproduced" decides
+its claim), else "pending"; every row gives the measured numbers, those
 of a pending part over the runs in so far.
 """
 
@@ -179,13 +180,19 @@ class Part:
 
 
 def count_part(part: Part, plan: Plan, ok: Callable[[int, int], bool]) -> tuple[str, str]:
-    """(verdict, text) of a count claim: `ok(successful, runs)` over the complete runs once the planned are in;
-    while pending, the text counts every run so far and says how many are complete."""
+    """(verdict, text) of a count claim: `ok(successful, runs)` over the complete runs once the planned are in,
+    or before, once no outcome of the runs still to come could change it (package cw 100 at 0 of 3 complete
+    cannot reach 4 of 5); while pending, the text counts every run so far and says how many are complete."""
     complete = part.complete(plan)
+    good = sum(is_successful(r, plan) for r in complete)
     if part.decided(plan):
-        good = sum(is_successful(r, plan) for r in complete)
         return (REPRODUCED if ok(good, len(complete)) else NOT_REPRODUCED), f"{part.label} {good}/{len(complete)}"
-    good = sum(is_successful(r, plan) for r in part.runs)
+    left = part.planned - len(complete)
+    outcomes = {ok(good + more, part.planned) for more in range(left + 1)}
+    if complete and len(outcomes) == 1:
+        return ((REPRODUCED if outcomes.pop() else NOT_REPRODUCED),
+                f"{part.label} {good}/{len(complete)} ({left} of {part.planned} still to come cannot change it)")
+    good = sum(is_successful(r, plan) for r in part.runs)  # the unfinished runs' too, as they stand
     return PENDING, (f"{part.label} {good}/{len(part.runs)} so far ({len(complete)}/{part.planned} complete, "
                      f"{plan.budget(part.task)} it)")
 

@@ -377,7 +377,8 @@ def _claims_section(ev, out: Path) -> str:
              f"{100 * plan.threshold:.0f}%, and complete when its last iteration is its config's "
              f"max_iterations - 1 with a budget of at least the plan's ({budgets} iterations). A claim is pending "
              f"until {plan.seeds} complete runs per formulation ({plan.default_seeds} at a task's default weight) "
-             "are in; pending rows count the runs so far.\n\n" + PC.claims_table(PC.evaluate(ev)) + "\n")
+             "are in, or until the runs still to come cannot change a count's verdict (then the row says so); "
+             "pending rows count the runs so far.\n\n" + PC.claims_table(PC.evaluate(ev)) + "\n")
     return text
 
 

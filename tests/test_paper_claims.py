@@ -139,11 +139,28 @@ class TestDefaultWeight:
         assert verdict(tmp_path, "c").verdict == PC.NOT_REPRODUCED
 
     def test_pending(self, tmp_path):
-        write_group(tmp_path, "push_door", "curiosity_cw100", [0.9] * 4)  # 4 of 5 seeds
+        write_group(tmp_path, "push_door", "curiosity_cw100", [0.9] * 3)  # 3 of 5 seeds: 3/5 or 5/5 to come
         write_group(tmp_path, "pull_door", "curiosity_cw200", [0.9] * 5)
         write_group(tmp_path, "package", "curiosity_cw100", [0.9] * 5)
         v = verdict(tmp_path, "c")
-        assert v.verdict == PC.PENDING and "push_door curiosity_cw100 4/4 so far (4/5 complete" in v.ours
+        assert v.verdict == PC.PENDING and "push_door curiosity_cw100 3/3 so far (3/5 complete" in v.ours
+
+    def test_decided_before_every_seed_is_in_when_the_rest_cannot_change_it(self, tmp_path):
+        write_group(tmp_path, "push_door", "curiosity_cw100", [0.9] * 4)  # 4/5 whatever the fifth does
+        write_group(tmp_path, "pull_door", "curiosity_cw200", [0.9] * 5)
+        write_group(tmp_path, "package", "curiosity_cw100", [0.9] * 5)
+        v = verdict(tmp_path, "c")
+        assert v.verdict == PC.REPRODUCED
+        assert "push_door curiosity_cw100 4/4 (1 of 5 still to come cannot change it)" in v.ours
+
+    def test_not_reproduced_before_every_seed_is_in(self, tmp_path):
+        write_group(tmp_path, "push_door", "curiosity_cw100", [0.9] * 5)
+        write_group(tmp_path, "pull_door", "curiosity_cw200", [0.9] * 5)
+        write_group(tmp_path, "package", "curiosity_cw100", [0.0] * 3)  # at most 2/5 with 2 to come
+        write_run(tmp_path, "package", "curiosity_cw100_seed4", 0.9, n=5, max_iterations=N)  # still running
+        v = verdict(tmp_path, "c")
+        assert v.verdict == PC.NOT_REPRODUCED
+        assert "package curiosity_cw100 0/3 (2 of 5 still to come cannot change it)" in v.ours
 
 
 class TestEveryWeight:
@@ -276,9 +293,9 @@ class TestCriticPolicyObs:
         assert v.verdict == PC.NOT_REPRODUCED and "push_door curiosity_cw100 0/0 so far" in v.ours
 
     def test_pending(self, tmp_path):
-        write_ablation(tmp_path, "critic_policy_obs", SPREAD, seeds=2)
+        write_ablation(tmp_path, "critic_policy_obs", SPREAD, seeds=2, finals=[0.0, 0.0])  # 0/3 or 1/3 to come
         v = verdict(tmp_path, "f4")
-        assert v.verdict == PC.PENDING and v.ours.startswith("push_door critic_policy_obs 2/2 so far (2/3 complete")
+        assert v.verdict == PC.PENDING and v.ours.startswith("push_door critic_policy_obs 0/2 so far (2/3 complete")
 
 
 def test_ablation_runs_are_kept_out_of_the_grid(tmp_path):
