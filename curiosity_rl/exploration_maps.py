@@ -126,6 +126,7 @@ def mean_success(rows: list[dict], lo: int, hi: int, column: str = "Metrics/succ
 
 
 STAGE_QUANTILES = (0.1, 0.5, 0.9)
+STAGE_KEYS = ("min", *(f"p{round(100 * q)}" for q in STAGE_QUANTILES), "max")  # stage_statistics' keys, in order
 
 
 def stage_statistics(values: np.ndarray, stage: Stage) -> dict[str, float]:
@@ -137,10 +138,8 @@ def stage_statistics(values: np.ndarray, stage: Stage) -> dict[str, float]:
     """
     x = values[stage.snapshots].ravel()
     if x.size == 0:
-        return {"min": np.nan, **{f"p{round(100 * q)}": np.nan for q in STAGE_QUANTILES}, "max": np.nan}
-    quantiles = np.quantile(x, STAGE_QUANTILES)
-    return {"min": float(x.min()), **{f"p{round(100 * q)}": float(v) for q, v in zip(STAGE_QUANTILES, quantiles)},
-            "max": float(x.max())}
+        return dict.fromkeys(STAGE_KEYS, np.nan)
+    return dict(zip(STAGE_KEYS, (float(v) for v in (x.min(), *np.quantile(x, STAGE_QUANTILES), x.max()))))
 
 
 def stage_share(values: np.ndarray, stage: Stage, condition: Condition) -> float:

@@ -34,6 +34,7 @@ exits with status 2.
 from __future__ import annotations
 
 import argparse
+import csv
 import pickle
 import sys
 from collections import defaultdict
@@ -324,12 +325,10 @@ def _stage_columns(run: Run, stage: maps.Stage) -> list:
 
 def write_stages(staged: list[tuple[Run, list[maps.Stage]]], path: Path) -> Path:
     """Per run, stage and dimension: the samples' min, 10/50/90% quantiles and max."""
-    import csv
-
-    keys = ["min"] + [f"p{round(100 * q)}" for q in maps.STAGE_QUANTILES] + ["max"]
+    keys = maps.STAGE_KEYS
     with path.open("w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["run", "first iteration", "last iteration", "success", "samples", "dim"] + keys)
+        writer.writerow(["run", "first iteration", "last iteration", "success", "samples", "dim", *keys])
         for run, stages in staged:
             for stage in stages:
                 for column, dim in enumerate(run.snapshots.dims):
@@ -341,8 +340,6 @@ def write_stages(staged: list[tuple[Run, list[maps.Stage]]], path: Path) -> Path
 
 def write_shares(staged: list[tuple[Run, list[maps.Stage]]], path: Path) -> Path:
     """Per run, stage and --share condition: the share of the stage's samples meeting it."""
-    import csv
-
     with path.open("w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["run", "first iteration", "last iteration", "success", "samples", "condition", "share"])
@@ -356,8 +353,6 @@ def write_shares(staged: list[tuple[Run, list[maps.Stage]]], path: Path) -> Path
 
 def write_coverage(runs: list[Run], path: Path) -> Path:
     """The coverage curves as numbers: one row per run and snapshot, one column per pair."""
-    import csv
-
     pairs = runs[0].pairs
     with path.open("w", newline="") as f:
         writer = csv.writer(f)

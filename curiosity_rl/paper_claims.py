@@ -192,8 +192,8 @@ def count_part(part: Part, plan: Plan, ok: Callable[[int, int], bool]) -> tuple[
     if complete and len(outcomes) == 1:
         return ((REPRODUCED if outcomes.pop() else NOT_REPRODUCED),
                 f"{part.label} {good}/{len(complete)} ({left} of {part.planned} still to come cannot change it)")
-    good = sum(is_successful(r, plan) for r in part.runs)  # the unfinished runs' too, as they stand
-    return PENDING, (f"{part.label} {good}/{len(part.runs)} so far ({len(complete)}/{part.planned} complete, "
+    so_far = sum(is_successful(r, plan) for r in part.runs)  # the unfinished runs' too, as they stand
+    return PENDING, (f"{part.label} {so_far}/{len(part.runs)} so far ({len(complete)}/{part.planned} complete, "
                      f"{plan.budget(part.task)} it)")
 
 
