@@ -124,11 +124,23 @@ def find_metrics(root: str | Path) -> list[Path]:
     return sorted(found)
 
 
-def metrics_text(path: str | Path) -> str:
-    """The CSV text of a metrics.csv or of either archive (byte for byte the text that was archived)."""
+def metrics_text(path: str | Path, _chain: tuple[Path, ...] = ()) -> str:
+    """The CSV text of a metrics.csv or of either archive (byte for byte the text that was archived); an
+    archive that shares its first rows with another run's reads them from there (its base, named by a path
+    relative to the archive's folder)."""
     path = _resolved(path)
     if path.name.endswith(".columns.xz"):
-        return metrics_columns.decode(path.read_bytes())
+        chain = (*_chain, path.resolve())
+
+        def read_base(reference: str) -> str:
+            base = _resolved(path.parent / reference)
+            if base.resolve() in chain:
+                raise metrics_columns.CodecError(f"{path}: its bases form a cycle through {base}")
+            if not base.exists():
+                raise FileNotFoundError(f"{path} starts with the rows of {base}, which is missing")
+            return metrics_text(base, chain)
+
+        return metrics_columns.decode(path.read_bytes(), read_base)
     if path.suffix == ".xz":
         with lzma.open(path, "rt", newline="") as f:
             return f.read()
@@ -141,12 +153,29 @@ def read_metrics(path: str | Path) -> list[dict]:
     return list(csv.DictReader(io.StringIO(metrics_text(path), newline="")))
 
 
-def write_metrics_archive(text: str, run_dir: str | Path) -> Path:
+def write_metrics_archive(text: str, run_dir: str | Path, base: str | Path | None = None) -> Path:
     """Write `text` (a metrics.csv's) as the run's archive, column-wise where the columns keep it exactly,
-    else as xz-compressed text; an archive of the other name is removed. Returns the archive."""
+    else as xz-compressed text; an archive of the other name is removed. Returns the archive.
+
+    base: another run's metrics (a run directory or its metrics file) whose first rows `text` starts with
+    (a fork's parent): only the rows after them are stored, and the archive reads the rest from there."""
     run_dir = Path(run_dir)
+    shared = None
+    if base is not None:
+        base_file = metrics_file(base) if Path(base).is_dir() else _resolved(base)
+        if base_file is None or not base_file.exists():
+            raise FileNotFoundError(f"base metrics {base}: no metrics.csv or archive there")
+        # named as the base's metrics.csv: it reads the base's archive as well, and its plain file after a resume
+        shared = (os.path.relpath(base_file.parent / METRICS_FILE, run_dir), metrics_text(base_file))
+        try:
+            count = metrics_columns.shared_rows(text, shared[1])
+        except metrics_columns.CodecError:
+            count = None  # a table the columns cannot keep at all: kept whole as text below
+        if count == 0:
+            raise ValueError(f"base metrics {base_file}: the table does not start with any of its rows "
+                             "(a base must be the run this one was forked or extended from)")
     try:
-        target, blob = run_dir / METRICS_ARCHIVE, metrics_columns.encode(text)
+        target, blob = run_dir / METRICS_ARCHIVE, metrics_columns.encode(text, shared)
     except metrics_columns.CodecError:
         target, blob = run_dir / TEXT_ARCHIVE, lzma.compress(text.encode("utf-8"), preset=metrics_columns.PRESET)
     tmp = target.with_name(target.name + ".tmp")

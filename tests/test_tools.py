@@ -1,5 +1,6 @@
-"""The repository's own checks: the tracked tree's budget (tools/tree_size.py) and the paths docs name
-(tools/doc_paths.py)."""
+"""The repository's own checks: the tracked tree's budget (tools/tree_size.py), the paths docs name
+(tools/doc_paths.py), and the archived metrics that share rows with another run's
+(tools/share_metrics_rows.py)."""
 
 from __future__ import annotations
 
@@ -7,9 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tools"))
 
 import doc_paths  # noqa: E402
+import share_metrics_rows  # noqa: E402
 import tree_size  # noqa: E402
 
 
@@ -56,6 +60,66 @@ class TestDocPaths:
 
     def test_every_path_the_docs_name_exists(self, capsys):
         assert doc_paths.main() == 0, capsys.readouterr().out
+
+
+class TestShareMetricsRows:
+    """tools/share_metrics_rows.py on a parent, a fork of it, an extension of the fork and an unrelated run."""
+
+    @staticmethod
+    def _runs(root: Path) -> dict[str, str]:
+        from curiosity_rl import csv_logging as L
+
+        import numpy as np
+
+        rng = np.random.default_rng(0)
+        header = "iteration,env_steps,Metrics/success_rate\r\n"
+
+        def rows(first: int, last: int) -> list[str]:  # float32 values written as Python floats, as logged
+            return [f"{i},{100 * i},{float(np.float32(rng.random()))!r}\r\n" for i in range(first, last)]
+
+        parent = rows(0, 300)
+        fork = parent[:200] + rows(200, 350)
+        texts = {"parent": parent, "fork": fork, "fork_to500": fork + rows(350, 500), "other": rows(0, 300)}
+        texts = {name: header + "".join(rows) for name, rows in texts.items()}
+        for name, text in texts.items():
+            L.write_metrics_archive(text, (root / name).mkdir(parents=True) or root / name)
+        return texts
+
+    def test_forks_refer_to_their_parents_and_read_back_the_same(self, tmp_path, capsys):
+        from curiosity_rl import csv_logging as L
+        from curiosity_rl import metrics_columns as M
+
+        texts = self._runs(tmp_path)
+        sizes = {p: p.stat().st_size for p in tmp_path.rglob(L.METRICS_ARCHIVE)}
+        assert share_metrics_rows.main([str(tmp_path), "--dry-run"]) == 0
+        assert "2 would be rewritten" in capsys.readouterr().out
+        assert {p: p.stat().st_size for p in tmp_path.rglob(L.METRICS_ARCHIVE)} == sizes  # dry run: nothing written
+        assert share_metrics_rows.main([str(tmp_path)]) == 0
+        out = capsys.readouterr().out
+        assert "fork: first 200 rows from ../parent/metrics.csv" in out
+        assert "fork_to500: first 350 rows from ../fork/metrics.csv" in out
+        bases = {name: M.base_reference((tmp_path / name / L.METRICS_ARCHIVE).read_bytes()) for name in texts}
+        assert bases == {"parent": None, "other": None, "fork": "../parent/metrics.csv", "fork_to500": "../fork/metrics.csv"}
+        assert {name: L.metrics_text(tmp_path / name / L.METRICS_FILE) for name in texts} == texts
+        assert share_metrics_rows.main([str(tmp_path)]) == 0  # a second pass has nothing left to share
+        assert "0 were rewritten" in capsys.readouterr().out
+
+    def test_bad_input(self, tmp_path, capsys):
+        with pytest.raises(SystemExit):
+            share_metrics_rows.main([str(tmp_path / "none")])
+        assert "not a folder" in capsys.readouterr().err
+        with pytest.raises(SystemExit):
+            share_metrics_rows.main([str(tmp_path), "--min-rows", "0"])
+        assert "--min-rows must be >= 1" in capsys.readouterr().err
+
+    def test_every_archive_in_this_repository_that_shares_rows_reads_back(self):
+        from curiosity_rl import csv_logging as L
+        from curiosity_rl import metrics_columns as M
+
+        root = Path(__file__).resolve().parent.parent / "docs"
+        shared = [p for p in root.rglob(L.METRICS_ARCHIVE) if M.base_reference(p.read_bytes()) is not None]
+        for path in shared:
+            assert len(L.read_metrics(path)) > 0, path
 
 
 class TestDiagnoseGrid:
