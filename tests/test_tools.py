@@ -99,7 +99,8 @@ class TestShareMetricsRows:
         assert "fork: first 200 rows from ../parent/metrics.csv" in out
         assert "fork_to500: first 350 rows from ../fork/metrics.csv" in out
         bases = {name: M.base_reference((tmp_path / name / L.METRICS_ARCHIVE).read_bytes()) for name in texts}
-        assert bases == {"parent": None, "other": None, "fork": "../parent/metrics.csv", "fork_to500": "../fork/metrics.csv"}
+        assert bases == {"parent": None, "other": None,
+                         "fork": "../parent/metrics.csv", "fork_to500": "../fork/metrics.csv"}
         assert {name: L.metrics_text(tmp_path / name / L.METRICS_FILE) for name in texts} == texts
         assert share_metrics_rows.main([str(tmp_path)]) == 0  # a second pass has nothing left to share
         assert "0 were rewritten" in capsys.readouterr().out

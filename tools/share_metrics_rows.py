@@ -73,7 +73,8 @@ def plan(root: Path, min_rows: int) -> tuple[dict[Path, str], dict[Path, Path], 
                 continue  # this run is where the other one was forked from: it is the other's base, not the reverse
             # most rows first; among equals the run this one was forked from (whole prefix) over a sibling fork
             score = (count, count == len(other_rows))
-            if score > best_score and not _reaches(other.resolve(), run.resolve(), {**bases, run.resolve(): other.resolve()}):
+            trial = {**bases, run.resolve(): other.resolve()}
+            if score > best_score and not _reaches(other.resolve(), run.resolve(), trial):
                 best, best_score = other, score
         if best is not None:
             chosen[run] = (best, best_score[0])
