@@ -60,6 +60,11 @@ class Run:
         return float(np.mean(values[-window:])) if values.size else float("nan")
 
     @property
+    def finished(self) -> bool:
+        """Run to its config's budget (a run without a config.yaml counts as finished)."""
+        return self.max_iterations is None or int(self.iteration.max()) + 1 >= self.max_iterations
+
+    @property
     def family(self) -> str:
         return self.formulation.split("_")[0]
 
@@ -135,23 +140,25 @@ def _sort_key(formulation: str) -> tuple:
 
 
 def summarise(runs: list[Run], threshold: float, window: int) -> list[dict]:
-    """One row per (task, formulation): counts, means and stds of the final success."""
+    """One row per (task, formulation): counts, means and stds of the final success over the finished
+    runs; the runs still short of their budget are counted apart (in_flight)."""
     groups: dict[tuple[str, str], list[Run]] = {}
     for run in runs:
         groups.setdefault((run.task, run.formulation), []).append(run)
     rows = []
     for (task, formulation) in sorted(groups, key=lambda k: (k[0], _sort_key(k[1]))):
-        members = groups[(task, formulation)]
+        every = groups[(task, formulation)]
+        members = [r for r in every if r.finished]
         finals = np.array([r.final_success(window) for r in members])
         good = finals[finals > threshold]
         rows.append({
             "task": task, "formulation": formulation, "runs": len(members), "successful": int(good.size),
-            "seeds": sorted(r.seed for r in members),
+            "in_flight": len(every) - len(members), "seeds": sorted(r.seed for r in members),
             "success_mean_successful": float(good.mean()) if good.size else float("nan"),
             "success_std_successful": float(good.std()) if good.size else float("nan"),
             "success_mean_all": float(np.nanmean(finals)) if np.isfinite(finals).any() else float("nan"),
             "best": float(np.nanmax(finals)) if np.isfinite(finals).any() else float("nan"),
-            "iterations": int(max(r.iteration.max() for r in members)) + 1,
+            "iterations": int(max(r.max_iterations or int(r.iteration.max()) + 1 for r in every)),
             "paper": paper_result(task, formulation.split("_")[0]),
         })
     return rows
@@ -164,14 +171,16 @@ def _pct(x: float) -> str:
 def markdown(rows: list[dict], threshold: float, window: int, root: Path) -> str:
     lines = [f"# Ablation report: {root}", "",
              f"Final success = mean `{SUCCESS}` over a run's last {window} iterations; a run is successful when it "
-             f"exceeds {100 * threshold:.0f}% (the paper's criterion, 4.1).", "",
+             f"exceeds {100 * threshold:.0f}% (the paper's criterion, 4.1). Counts, means and figures are over the "
+             "finished runs (run to their budget); a run still short of it is counted in flight.", "",
              "| task | formulation | iterations | successful runs | success of successful runs (mean ± std) | "
              "mean of all runs | best run | paper |",
              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         spread = ("-" if r["successful"] == 0
                   else f"{_pct(r['success_mean_successful'])} ± {_pct(r['success_std_successful'])}")
-        lines.append(f"| {r['task']} | {r['formulation']} | {r['iterations']} | {r['successful']} / {r['runs']} | "
+        flight = f" (+{r['in_flight']} in flight)" if r["in_flight"] else ""
+        lines.append(f"| {r['task']} | {r['formulation']} | {r['iterations']} | {r['successful']} / {r['runs']}{flight} | "
                      f"{spread} | {_pct(r['success_mean_all'])} | {_pct(r['best'])} | {r['paper']} |")
     if rows:
         lines += ["", "![fig4](fig4.png)", "", "![fig5](fig5.png)", "", "![fig8](fig8.png)", ""]
@@ -236,10 +245,12 @@ def plot_fig4(rows: list[dict], path: Path) -> None:
         ax.bar(x, [r["runs"] for r in mine], color="0.85", label="runs")
         ax.bar(x, [r["successful"] for r in mine], color="tab:blue", label="successful")
         for xi, r in zip(x, mine):
-            ax.text(xi, r["successful"] + 0.05, f"{r['successful']}/{r['runs']}", ha="center", va="bottom", fontsize=8)
+            flight = f"\n+{r['in_flight']} in flight" if r["in_flight"] else ""  # still training: not in the bars
+            ax.text(xi, r["successful"] + 0.05, f"{r['successful']}/{r['runs']}{flight}", ha="center", va="bottom",
+                    fontsize=8)
         ax.set_xticks(x, [r["formulation"] for r in mine], rotation=30, ha="right", fontsize=8)
         ax.set_ylabel("runs")
-        ax.set_ylim(0, 1.25 * max(r["runs"] for r in mine))  # room for the count labels and the legend
+        ax.set_ylim(0, 1.25 * max(max(r["runs"] for r in mine), 1))  # room for the count labels and the legend
         ax.set_title(f"{task}: successful runs", fontsize=9)
         ax.legend(fontsize=7)
     _save(fig, path)
@@ -275,7 +286,7 @@ def plot_fig5(runs: list[Run], rows: list[dict], threshold: float, window: int, 
     fig, axes = plt.subplots(2, len(tasks), figsize=(4.6 * len(tasks), 5.6), squeeze=False, sharex="col")
     for col, task in enumerate(tasks):
         for row in (r for r in rows if r["task"] == task):
-            good = [r for r in runs if r.task == task and r.formulation == row["formulation"]
+            good = [r for r in runs if r.task == task and r.formulation == row["formulation"] and r.finished
                     and r.final_success(window) > threshold]
             if not good:
                 continue
@@ -304,7 +315,8 @@ def plot_fig8(runs: list[Run], rows: list[dict], threshold: float, window: int, 
         stds = [0.0 if r["successful"] == 0 else r["success_std_successful"] for r in mine]
         ax.bar(x, means, yerr=stds, capsize=3, color="tab:blue", alpha=0.8)
         for xi, r in zip(x, mine):
-            finals = [g.final_success(window) for g in runs if g.task == task and g.formulation == r["formulation"]]
+            finals = [g.final_success(window) for g in runs
+                      if g.task == task and g.formulation == r["formulation"] and g.finished]
             ax.scatter([xi] * len(finals), finals, s=10, color="k", zorder=3)
             if r["successful"] == 0:
                 ax.text(xi, 0.02, "none", ha="center", fontsize=7)

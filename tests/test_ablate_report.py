@@ -5,6 +5,7 @@ import sys
 
 import numpy as np
 import pytest
+import yaml
 
 from curiosity_rl import ablate as A
 from curiosity_rl import report as R
@@ -143,6 +144,20 @@ class TestReport:
         assert "| push_door | sparse | 3 | 0 / 1 | - | 0% | 0% | not learned (stands still) |" in text
         for fig in ("fig4.png", "fig5.png", "fig8.png"):
             assert (root / fig).stat().st_size > 0
+
+    def test_runs_short_of_their_budget_are_counted_in_flight_not_as_failures(self, tmp_path):
+        root = tmp_path / "grid"
+        _write_run(root, "push_door", "curiosity_cw100_seed1", [0.0, 0.8, 1.0])
+        _write_run(root, "push_door", "curiosity_cw100_seed2", [0.0, 0.0, 0.0])
+        _write_run(root, "push_door", "curiosity_cw100_seed3", [0.0, 0.0])  # 2 of its 3 iterations
+        for seed, budget in ((1, 3), (2, 3), (3, 3)):
+            (root / "push_door" / f"curiosity_cw100_seed{seed}" / "config.yaml").write_text(yaml.safe_dump(
+                {"env": {"task": {"name": "push_door"}}, "run": {"max_iterations": budget}}))
+        rows = R.report(root, threshold=0.25, window=2)
+        assert (rows[0]["runs"], rows[0]["successful"], rows[0]["in_flight"]) == (2, 1, 1)
+        assert rows[0]["success_mean_all"] == pytest.approx(0.45) and rows[0]["iterations"] == 3
+        assert "| push_door | curiosity_cw100 | 3 | 1 / 2 (+1 in flight) | 90% ± 0% | 45% | 90% |" in (
+            root / "report.md").read_text()
 
     def test_fig5_curves_average_only_successful_runs(self, tmp_path):
         root = tmp_path / "grid"
