@@ -141,9 +141,14 @@ def shared_rows(text: str, base_text: str) -> int:
     base_header, base_body, base_terminator = _parse(base_text)
     if header != base_header or terminator != base_terminator:
         return 0
+    return common_prefix(body, base_body)
+
+
+def common_prefix(rows: list[list[str]], other: list[list[str]]) -> int:
+    """How many leading rows two row lists have in common."""
     count = 0
-    for row, base_row in zip(body, base_body):
-        if row != base_row:
+    for row, other_row in zip(rows, other):
+        if row != other_row:
             break
         count += 1
     return count

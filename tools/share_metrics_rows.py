@@ -30,15 +30,6 @@ def _table(text: str) -> tuple[tuple, list[list[str]]]:
     return (tuple(rows[0]), "\r\n" if "\r\n" in text else "\n"), rows[1:]
 
 
-def _shared(rows: list[list[str]], other: list[list[str]]) -> int:
-    count = 0
-    for row, other_row in zip(rows, other):
-        if row != other_row:
-            break
-        count += 1
-    return count
-
-
 def _reaches(start: Path, target: Path, bases: dict[Path, Path]) -> bool:
     """Whether following bases from `start` arrives at `target`."""
     seen = set()
@@ -68,7 +59,7 @@ def plan(root: Path, min_rows: int) -> tuple[dict[Path, str], dict[Path, Path], 
             other_kind, other_rows = tables[other]
             if other == run or other_kind != kind or len(other_rows) == 0 or other_rows[0] != rows[0]:
                 continue
-            count = _shared(rows, other_rows)
+            count = M.common_prefix(rows, other_rows)
             if count == len(rows) < len(other_rows):
                 continue  # this run is where the other one was forked from: it is the other's base, not the reverse
             # most rows first; among equals the run this one was forked from (whole prefix) over a sibling fork
