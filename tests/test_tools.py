@@ -160,3 +160,40 @@ class TestDiagnoseGrid:
         assert "is not a directory of runs" in capsys.readouterr().err
         assert diagnose_grid.main(["--runs", str(tmp_path), "--out", str(tmp_path / "o"), "--episodes", "0"]) == 2
         assert not (tmp_path / "o").exists()
+
+
+class TestPhaseMeans:
+    """tools/phase_means.py: block means of logged columns per run."""
+
+    @staticmethod
+    def _run(root: Path, name: str, values: list[str]) -> Path:
+        run = root / name
+        run.mkdir(parents=True)
+        lines = ["iteration,Metrics/success_rate,late"]
+        lines += [f"{i},{v},{'' if i < 2 else 1.0}" for i, v in enumerate(values)]
+        (run / "metrics.csv").write_text("\n".join(lines) + "\n")
+        return run
+
+    def test_means_per_block_skip_empty_cells(self, tmp_path, capsys):
+        import phase_means
+
+        a = self._run(tmp_path, "a_seed1", ["0.0", "1.0", "0.5", "", "1.0"])
+        b = self._run(tmp_path, "b_seed1", ["0.2", "0.2"])
+        assert phase_means.main([str(a), str(b), "--columns", "Metrics/success_rate,late", "--edges", "0,2,5"]) == 0
+        out = capsys.readouterr().out
+        assert "blocks of iterations: 0-1 | 2-4" in out
+        assert f"| {a} | 0.50 0.75 | - 1.00 |" in out  # iteration 3's empty cell left out of 2-4
+        assert f"| {b} | 0.20 - | - - |" in out  # no rows in 2-4; late never filled
+
+    def test_bad_input_is_refused_before_anything_is_printed(self, tmp_path, capsys):
+        import phase_means
+
+        a = self._run(tmp_path, "a_seed1", ["0.0"])
+        for argv, message in (([str(a), "--columns", "Metrics/sucess_rate"], "no run logs Metrics/sucess_rate"),
+                              ([str(a), "--columns", "late", "--edges", "5,1"], "increasing iterations"),
+                              ([str(a), "--columns", "late", "--edges", "0,x"], "separated by commas"),
+                              ([str(tmp_path / "none"), "--columns", "late"], "no metrics")):
+            with pytest.raises(SystemExit):
+                phase_means.main(argv)
+            captured = capsys.readouterr()
+            assert message in captured.err and captured.out == ""
