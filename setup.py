@@ -24,6 +24,6 @@ setup(
         "onnx",
         "matplotlib>=3.8",
     ],
-    extras_require={"dev": ["pytest"], "ray": ["ray>=2.40,<3"],
+    extras_require={"dev": ["pytest", "ruff>=0.17,<0.18"], "ray": ["ray>=2.40,<3"],
                     "gpu": ["mujoco-warp>=4.0,<4.1", "warp-lang>=1.20,<2"]},
 )

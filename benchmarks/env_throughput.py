@@ -23,10 +23,10 @@ import numpy as np
 import torch
 
 from curiosity_rl.config import load_task_config
-from curiosity_rl.envs import make
 from curiosity_rl.envs import constants as C
-from curiosity_rl.envs.motor import MotorParams, configure_actuators
+from curiosity_rl.envs import make
 from curiosity_rl.envs.door_env import DoorEnv
+from curiosity_rl.envs.motor import MotorParams, configure_actuators
 from curiosity_rl.envs.scene import build_model
 
 TASK = "push_door"
@@ -135,8 +135,8 @@ def main() -> None:
             rates["native"].append(bench_env(n, args.steps, args.seed, "native"))
             rates["dc_motor"].append(bench_env(n, args.steps, args.seed, "dc_motor"))
         raw, env, dc = (max(rates[k]) for k in ("raw", "native", "dc_motor"))
-        print(f"| {n} | {raw:,.0f} | {env:,.0f} | {env / raw:.2f} | {env / best_gym:.2f} | {dc:,.0f} | {dc / raw:.2f} |",
-              flush=True)
+        print(f"| {n} | {raw:,.0f} | {env:,.0f} | {env / raw:.2f} | {env / best_gym:.2f} | "
+              f"{dc:,.0f} | {dc / raw:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -95,8 +95,8 @@ def main() -> None:
     base = results[0]
     print(f"push door, curiosity, 24 steps per env and iteration unless set, {args.iterations - WARMUP} iterations "
           f"after {WARMUP} warm-up, {os.cpu_count()} CPUs")
-    print("| setting | envs | networks | threads (torch/MuJoCo) | s / iteration | collect (env.step) | learn | env steps/s | "
-          "vs cpu profile | iterations / min (all runs) |")
+    print("| setting | envs | networks | threads (torch/MuJoCo) | s / iteration | collect (env.step) | learn | "
+          "env steps/s | vs cpu profile | iterations / min (all runs) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         print(f"| {r['name']} | {r['num_envs']} | {r['hidden']} | {r['threads']} | {r['s_per_it']:.2f} | "

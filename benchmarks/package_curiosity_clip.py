@@ -46,7 +46,8 @@ def main() -> None:
     parser.add_argument("--checkpoint", default="model_2500.pt")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    for name, run, ckpt in ((f"{args.run} {args.checkpoint}", args.run, args.checkpoint), ("random policy", None, None)):
+    for name, run, ckpt in ((f"{args.run} {args.checkpoint}", args.run, args.checkpoint),
+                            ("random policy", None, None)):
         stats = clip_stats(run, ckpt, args.num_envs, args.steps, args.seed, args.threads)
         print(f"{name} (clip {stats['clip']} m, {args.num_envs} envs x {args.steps} steps): " + "; ".join(
             f"{k} mean {m:.2f} m, max {x:.2f} m, at the clip in {100 * f:.2f}% of steps"

@@ -94,7 +94,8 @@ class PackageParams:
             mean, width = rand[key]
             return rng.uniform(mean - width / 2, mean + width / 2, size)
         return cls(float(u("friction")), float(u("package_mass")),
-                   tuple(float(v) for v in u("package_xy", 2).round(4)), tuple(float(v) for v in u("bin_xy", 2).round(4)))
+                   tuple(float(v) for v in u("package_xy", 2).round(4)),
+                   tuple(float(v) for v in u("bin_xy", 2).round(4)))
 
 
 @dataclass
@@ -170,7 +171,8 @@ class PackageProbe:
         self.frames: list[np.ndarray] = []
         self.renderer = mujoco.Renderer(m, 320, 400) if render else None
         self.cameras = []
-        for azimuth, elevation, distance, lookat in ((225, -25, 3.0, (0.9, -0.4, 0.6)), (90, -15, 1.2, (1.1, 0.0, 0.85))):
+        for azimuth, elevation, distance, lookat in ((225, -25, 3.0, (0.9, -0.4, 0.6)),
+                                                     (90, -15, 1.2, (1.1, 0.0, 0.85))):
             cam = mujoco.MjvCamera()
             cam.azimuth, cam.elevation, cam.distance, cam.lookat[:] = azimuth, elevation, distance, lookat
             self.cameras.append(cam)
@@ -338,7 +340,8 @@ class PackageProbe:
         self._pose_legs(wheel - [0.0, 0.003, 0.0])
         mujoco.mj_fwdPosition(m, kin)
         pair = {self.legs[0].wheel_geom, self.package_geom}
-        points = [kin.contact[i].pos.copy() for i in range(kin.ncon) if {kin.contact[i].geom1, kin.contact[i].geom2} == pair]
+        points = [kin.contact[i].pos.copy() for i in range(kin.ncon)
+                  if {kin.contact[i].geom1, kin.contact[i].geom2} == pair]
         return self.to_heading(np.mean(points, axis=0))
 
     def _shank_distance(self, wheel: np.ndarray) -> float:
@@ -610,7 +613,8 @@ def main() -> int:
             wins += res.success
             clean += res.success and res.unsupported_steps == 0
             print(f"trial {trial}: friction {params.friction:.3f}, mass {params.package_mass:.3f} kg, package "
-                  f"{params.package_xy}, bin {params.bin_xy} -> squeeze {res.squeeze:.0f} N, lifted {res.lifted:.3f} m, "
+                  f"{params.package_xy}, bin {params.bin_xy} -> squeeze {res.squeeze:.0f} N, "
+                  f"lifted {res.lifted:.3f} m, "
                   f"ends {res.package_offset.round(3)} from the bin site, unsupported {res.unsupported_steps}, "
                   f"contacts {res.collisions or 'none'}: {'success' if res.success else 'failure'}")
         print(f"{wins}/{args.trials} Table 3 draws in the bin without terminating contact, {clean} of them "

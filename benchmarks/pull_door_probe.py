@@ -134,7 +134,8 @@ class PullProbe:
         self.frames: list[np.ndarray] = []
         self.renderer = mujoco.Renderer(m, 368, 480) if render else None
         self.cameras = []
-        for azimuth, elevation, distance, lookat in ((52, -27, 2.8, (0.9, -0.1, 0.8)), (90, -10, 0.6, (1.36, 0.25, 1.0))):
+        for azimuth, elevation, distance, lookat in ((52, -27, 2.8, (0.9, -0.1, 0.8)),
+                                                     (90, -10, 0.6, (1.36, 0.25, 1.0))):
             cam = mujoco.MjvCamera()
             cam.azimuth, cam.elevation, cam.distance, cam.lookat[:] = azimuth, elevation, distance, lookat
             self.cameras.append(cam)
@@ -167,7 +168,10 @@ class PullProbe:
         current targets when the solve stalls at a joint limit, preferring solutions close to them."""
         self._kin.qpos[:] = self.d.qpos
         best = self._solve(self.q_target.copy(), target, 20)
-        cost = lambda sol: sol[1] + 0.02 * np.linalg.norm(sol[0] - self.q_target)
+
+        def cost(sol):
+            return sol[1] + 0.02 * np.linalg.norm(sol[0] - self.q_target)
+
         for _ in range(12):
             if best[1] < 5e-3:
                 break
@@ -265,8 +269,13 @@ class PullProbe:
         self._base_bias = np.zeros(2)
         self._base_bias = d.mocap_pos[0, :2] - self._base_for(0.0)
         forward = np.array([np.cos(HOOK_PITCH), 0.0, np.sin(HOOK_PITCH)])
-        fixed = lambda p: (lambda: np.asarray(p, dtype=float))
-        radial = lambda: forward
+
+        def fixed(p):
+            return lambda: np.asarray(p, dtype=float)
+
+        def radial():
+            return forward
+
         x, y, z = lever[0], lever[1] + HOOK_SIDE, lever[2]
         self.phase("settle", 0.5, fixed(self.hook_point()), radial)
         self.phase("above lever", 1.5, fixed([x + 0.01, y, z + 0.05]), radial)
@@ -275,7 +284,10 @@ class PullProbe:
         self.phase("below lever", 0.8, fixed([x - 0.07, y, z - 0.09]), radial)
         self.phase("under the gap", 0.8, fixed([x + BEHIND_LEVER, y, z - 0.09]), radial)
         self.phase("up behind lever", 0.8, fixed([x + BEHIND_LEVER, y, z - BELOW_LEVER]), radial)
-        along_door = lambda: self.door_frame() @ forward
+
+        def along_door():
+            return self.door_frame() @ forward
+
         for second in range(7):  # the integral restarts every second: a slipped hook does not wind it up
             self.phase(f"pull {second + 1} s", 1.0, lambda: self.behind_lever(PULL_LEAD), along_door, self._drive)
         for second in range(3):

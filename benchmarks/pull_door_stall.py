@@ -68,7 +68,8 @@ def main() -> None:
         r, a = around_hinge(wheels_at[sel, k], hinge_xy)
         print(f"  {leg} wheel {np.median(r):.3f} m from the hinge, at {np.median(a):.2f} rad")
     base_vel, spin = np.concatenate(base_vel), np.concatenate(spin)
-    print(f"while opening ({len(base_vel)} env steps): base velocity x, y median {np.median(base_vel, 0).round(3)} m/s; "
+    print(f"while opening ({len(base_vel)} env steps): base velocity x, y median "
+          f"{np.median(base_vel, 0).round(3)} m/s; "
           f"front wheel spin |median| {np.median(np.abs(spin), 0).round(2)} rad/s")
 
 

@@ -23,7 +23,8 @@ The search is the cross-entropy method over the script's parameters: each genera
 scripts, runs each on `--spawns` fresh spawns at once (one batch of population x spawns envs), and refits a
 Gaussian to the elite. The fitness of a script is its stood-up fraction plus 0.3 x how close it got (before a
 termination, the largest of min(cos of the base x-axis to vertical / cos 30 deg, base height / 0.8 m, 1), halved
-on steps where anything but a wheel touches), which gives the search a slope before any spawn stands. The final script is evaluated on `--eval-spawns` spawns never used in the search.
+on steps where anything but a wheel touches), which gives the search a slope before any spawn stands. The final
+script is evaluated on `--eval-spawns` spawns never used in the search.
 """
 
 from __future__ import annotations
@@ -62,10 +63,10 @@ class ScriptedStandUp:
         self.env, self.keyframes, self.settle = env, keyframes, settle
         self.params = params  # (num_envs, nparams)
         legs = list(C.LEG_JOINTS)
-        self.f_hfe = [legs.index(f"{l}_HFE") for l in ("LF", "RF")]
-        self.f_kfe = [legs.index(f"{l}_KFE") for l in ("LF", "RF")]
-        self.h_hfe = [legs.index(f"{l}_HFE") for l in ("LH", "RH")]
-        self.h_kfe = [legs.index(f"{l}_KFE") for l in ("LH", "RH")]
+        self.f_hfe = [legs.index(f"{leg}_HFE") for leg in ("LF", "RF")]
+        self.f_kfe = [legs.index(f"{leg}_KFE") for leg in ("LF", "RF")]
+        self.h_hfe = [legs.index(f"{leg}_HFE") for leg in ("LH", "RH")]
+        self.h_kfe = [legs.index(f"{leg}_KFE") for leg in ("LH", "RH")]
         wheels = list(C.WHEEL_JOINTS)
         self.f_wheel = [C.NUM_LEG_JOINTS + i for i, w in enumerate(wheels) if w.startswith(("LF", "RF"))]
         self.h_wheel = [C.NUM_LEG_JOINTS + i for i, w in enumerate(wheels) if w.startswith(("LH", "RH"))]
@@ -91,7 +92,7 @@ class ScriptedStandUp:
         scripted = settling | in_key
         for cols, values in ((self.f_hfe, f_hfe), (self.f_kfe, f_kfe), (self.h_hfe, h_hfe), (self.h_kfe, h_kfe)):
             target[np.ix_(scripted, cols)] = values[scripted, None]
-        haa = [list(C.LEG_JOINTS).index(f"{l}_HAA") for l in C.LEGS]
+        haa = [list(C.LEG_JOINTS).index(f"{leg}_HAA") for leg in C.LEGS]
         target[np.ix_(scripted, haa)] = 0.0
         wheel_vel[:, [i - C.NUM_LEG_JOINTS for i in self.f_wheel]] = f_wheel[:, None]
         wheel_vel[:, [i - C.NUM_LEG_JOINTS for i in self.h_wheel]] = h_wheel[:, None]
@@ -237,7 +238,8 @@ def cem(env, args, rng) -> tuple[np.ndarray, list[dict]]:
         mean = pop[elite].mean(axis=0)
         std = np.maximum(0.8 * std + 0.2 * pop[elite].std(axis=0), 0.02 * (hi - lo))
         row = {"generation": gen, "best_stood": float(stood.max()), "elite_stood": float(stood[elite].mean()),
-               "mean_script_stood": float(stood[0]), "best_max_cos": float(up.max()), "best_score": float(rec.max_score.reshape(args.population, args.spawns).mean(axis=1).max()),
+               "mean_script_stood": float(stood[0]), "best_max_cos": float(up.max()),
+               "best_score": float(rec.max_score.reshape(args.population, args.spawns).mean(axis=1).max()),
                "seconds": round(time.perf_counter() - start, 1)}
         history.append(row)
         print(json.dumps(row), flush=True)
@@ -298,7 +300,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.record:
         demos = film.demos(rec, args.record_count)
         demos.save(args.record)
-        print(f"recorded {demos.length.size} stand-ups ({demos.length.min()}-{demos.length.max()} steps): {args.record}")
+        print(f"recorded {demos.length.size} stand-ups ({demos.length.min()}-{demos.length.max()} steps): "
+              f"{args.record}")
     result = summarize(rec, env.step_dt)
     print(json.dumps(result, indent=1))
     if args.save:

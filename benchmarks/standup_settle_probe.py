@@ -66,8 +66,10 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         row = summarise("settle", settle, run_episodes(env, settling_policy(env, policy, settle), args.episodes))
         rows.append(row)
-        print(f"settle {settle:.2f} s: success {row['success_rate']:.3f} [{row['ci95_low']:.3f}, {row['ci95_high']:.3f}]"
-              f", stood {row['stood_rate']:.3f}, median time to stand {row['median_time_to_stand_s']:.2f} s", flush=True)
+        print(f"settle {settle:.2f} s: success {row['success_rate']:.3f} "
+              f"[{row['ci95_low']:.3f}, {row['ci95_high']:.3f}]"
+              f", stood {row['stood_rate']:.3f}, median time to stand {row['median_time_to_stand_s']:.2f} s",
+              flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)

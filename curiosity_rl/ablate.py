@@ -364,7 +364,8 @@ def write_status(grid: list[GridRun], out_dir: Path) -> Path:
     return path
 
 
-def save_to_archive(archive: Path | None, grid: list[GridRun], out_dir: Path, runs: list[GridRun] | None = None) -> None:
+def save_to_archive(archive: Path | None, grid: list[GridRun], out_dir: Path,
+                    runs: list[GridRun] | None = None) -> None:
     """Save the given runs (default: the whole grid) of --out into the grid archive."""
     if archive is None:
         return

@@ -18,8 +18,8 @@ training), or a random one with `--task ... --random-policy`, and records per ep
   - other tasks: how episodes ended and the collision contacts only.
 Writes <out>/episodes.csv (one row per episode), <out>/collisions.csv (contact pairs at collision
 terminations, counted), <out>/hinge.png (door tasks: histograms of the largest and final hinge angle) and
-<out>/summary.txt, the summary it prints. Contacts are recomputed with mj_forward on the episode's last state, in Python, for the
-terminated envs only: a diagnostic, not something training pays for.
+<out>/summary.txt, the summary it prints. Contacts are recomputed with mj_forward on the episode's last state, in
+Python, for the terminated envs only: a diagnostic, not something training pays for.
 """
 
 from __future__ import annotations
@@ -162,13 +162,15 @@ class EpisodeRecorder:
     def _track_base(self, xy: np.ndarray, live: np.ndarray) -> None:
         first = live & np.isnan(self.base_start[:, 0])
         self.base_start[first] = self.base_prev[first] = xy[first]
-        self.max_travel[live] = np.maximum(self.max_travel[live], np.linalg.norm(xy[live] - self.base_start[live], axis=1))
+        self.max_travel[live] = np.maximum(self.max_travel[live],
+                                           np.linalg.norm(xy[live] - self.base_start[live], axis=1))
         self.path_length[live] += np.linalg.norm(xy[live] - self.base_prev[live], axis=1)
         self.base_prev[live] = xy[live]
 
     def _base_offset(self, xy: np.ndarray, sim: int) -> dict:
         dx, dy = xy - self.base_start[sim]
-        return {"final_base_travel_m": float(np.hypot(dx, dy)), "final_base_dx_m": float(dx), "final_base_dy_m": float(dy)}
+        return {"final_base_travel_m": float(np.hypot(dx, dy)), "final_base_dx_m": float(dx),
+                "final_base_dy_m": float(dy)}
 
     def _touch_label(self, robot_part: str, partner: str) -> str | None:
         """Front-wheel and hook contacts with the task's objects, the interactions the task needs."""

@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from curiosity_rl.envs.ood import Sweep
-from curiosity_rl.figures import save_figure
 from curiosity_rl.envs.registry import REGISTRY, ood_sweeps, tasks_accepting
+from curiosity_rl.figures import save_figure
 
 Z_95 = 1.959964
 

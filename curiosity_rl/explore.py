@@ -372,7 +372,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("runs", nargs="+", help="run directories holding exploration.npz")
     parser.add_argument("--out", default=None, help="folder of the PNGs (default <run>/explore for one run)")
     parser.add_argument("--pairs", default=None, help='maps by dim name, "x:y,x2:y2" (default: the task\'s)')
-    parser.add_argument("--stages", type=int, default=None, help=f"equal shares of the snapshots (default {DEFAULT_STAGES})")
+    parser.add_argument("--stages", type=int, default=None,
+                        help=f"equal shares of the snapshots (default {DEFAULT_STAGES})")
     parser.add_argument("--stage-edges", default=None, help="iteration edges of the stages instead, e.g. 0,250,500")
     parser.add_argument("--checkpoints", default=None, help="iterations of the novelty maps, e.g. 200,600,1000")
     parser.add_argument("--share", default=None,

@@ -11,8 +11,8 @@ diagnose; a fork from it restarts the moments). progress.md lists every run.
 
 `restore` copies back every archived run that is missing under --runs or lags behind its archive (fewer
 metrics rows), inflating the metrics; a finished run comes back with a FINISHED marker, which ablate
-counts as complete; without a checkpoint, train --resume refuses to start it again from scratch. `ablate --archive DIR` restores
-before it starts and saves after every run's end.
+counts as complete; without a checkpoint, train --resume refuses to start it again from scratch. `ablate --archive
+DIR` restores before it starts and saves after every run's end.
 """
 
 from __future__ import annotations
@@ -25,10 +25,16 @@ from pathlib import Path
 
 import yaml
 
-from curiosity_rl import run_dir as R
-from curiosity_rl.csv_logging import METRICS_NAMES, inflate_metrics, metrics_file, metrics_text, read_metrics, \
-    write_metrics_archive
 from curiosity_rl import exploration
+from curiosity_rl import run_dir as R
+from curiosity_rl.csv_logging import (
+    METRICS_NAMES,
+    inflate_metrics,
+    metrics_file,
+    metrics_text,
+    read_metrics,
+    write_metrics_archive,
+)
 from curiosity_rl.exploration import EXPLORATION_FILE
 from curiosity_rl.slim_checkpoint import moments_dropped, write_without_moments
 
@@ -183,7 +189,8 @@ def write_progress(archive: Path) -> Path:
     for s in runs_under(archive):
         rec = yaml.safe_load((s.path / ARCHIVE_RECORD).read_text()) if (s.path / ARCHIVE_RECORD).is_file() else {}
         rows.append(f"| {s.rel} | {s.rows} / {s.max_iterations}{'' if s.finished else ' (unfinished)'} | "
-                    f"{100 * s.final_success:.1f}% | {rec.get('torch_threads', '?')} / {rec.get('mujoco_threads', '?')} "
+                    f"{100 * s.final_success:.1f}% | "
+                    f"{rec.get('torch_threads', '?')} / {rec.get('mujoco_threads', '?')} "
                     f"| {rec.get('checkpoint') or '-'} |")
     path = archive / "progress.md"
     path.write_text("# Archived grid runs\n\nWritten by `python -m curiosity_rl.grid_archive save`; "

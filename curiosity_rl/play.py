@@ -130,7 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--azimuth", type=float, default=90.0, help="camera azimuth around the robot, degrees")
     parser.add_argument("--distance", type=float, default=4.5, help="camera distance from the robot, m")
-    parser.add_argument("--elevation", type=float, default=-65.0, help="camera elevation, degrees (negative: from above)")
+    parser.add_argument("--elevation", type=float, default=-65.0,
+                        help="camera elevation, degrees (negative: from above)")
     parser.add_argument("--no-overlay", action="store_true", help="frames without the text overlay")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="dotted override of the run's config, e.g. env.noise.enabled=false")

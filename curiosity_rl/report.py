@@ -31,11 +31,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from curiosity_rl.diagnose import diagnoses_table
 from curiosity_rl.csv_logging import find_metrics, metrics_file, read_metrics
+from curiosity_rl.diagnose import diagnoses_table
+from curiosity_rl.envs.registry import REGISTRY, paper_result, task_reward_columns
 from curiosity_rl.figures import save_figure
 from curiosity_rl.run_dir import CONFIG_FILE
-from curiosity_rl.envs.registry import REGISTRY, paper_result, task_reward_columns
 
 SUCCESS = "Metrics/success_rate"
 INTRINSIC = "Rnd/mean_intrinsic_reward"
@@ -180,7 +180,8 @@ def markdown(rows: list[dict], threshold: float, window: int, root: Path) -> str
         spread = ("-" if r["successful"] == 0
                   else f"{_pct(r['success_mean_successful'])} ± {_pct(r['success_std_successful'])}")
         flight = f" (+{r['in_flight']} in flight)" if r["in_flight"] else ""
-        lines.append(f"| {r['task']} | {r['formulation']} | {r['iterations']} | {r['successful']} / {r['runs']}{flight} | "
+        lines.append(f"| {r['task']} | {r['formulation']} | {r['iterations']} | "
+                     f"{r['successful']} / {r['runs']}{flight} | "
                      f"{spread} | {_pct(r['success_mean_all'])} | {_pct(r['best'])} | {r['paper']} |")
     if rows:
         lines += ["", "![fig4](fig4.png)", "", "![fig5](fig5.png)", "", "![fig8](fig8.png)", ""]

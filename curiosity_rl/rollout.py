@@ -19,9 +19,9 @@ import yaml
 from tensordict import TensorDict
 
 from curiosity_rl.config import apply_overrides, drop_moved_keys, fill_legacy_values, load_task_config, strict_merge
-from curiosity_rl.run_dir import CONFIG_FILE, check_checkpoint_readable, checkpoints, latest_checkpoint, runner_cfg
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.base_env import LocoManipEnv
+from curiosity_rl.run_dir import CONFIG_FILE, check_checkpoint_readable, checkpoints, latest_checkpoint, runner_cfg
 
 
 class RunError(ValueError):

@@ -30,7 +30,8 @@ POLICY_FILE = "policy.onnx"
 CHECKPOINT_PATTERN = re.compile(r"model_(\d+)\.pt")
 
 __all__ = ["CONFIG_FILE", "METRICS_FILE", "POLICY_FILE", "EXECUTION_KEYS", "run_name", "run_path",
-           "checkpoint_path", "checkpoints", "latest_checkpoint", "check_run_dir", "check_fork", "write_fork", "write_config",
+           "checkpoint_path", "checkpoints", "latest_checkpoint", "check_run_dir", "check_fork", "write_fork",
+           "write_config",
            "runner_cfg", "StopSignals", "check_checkpoint_readable", "CorruptCheckpointError",
            "checkpoint_iteration", "raise_keyboard_interrupt"]
 
@@ -185,7 +186,8 @@ def check_fork(checkpoint: str | Path, cfg: dict) -> tuple[int, dict]:
         raise ConfigError(f"--fork-from: {checkpoint} is not named like a checkpoint, model_<iteration>.pt")
     if not checkpoint.is_file():
         found = ", ".join(p.name for _, p in checkpoints(checkpoint.parent)) or "none"
-        raise FileNotFoundError(f"--fork-from: no {checkpoint.name} in {checkpoint.parent} (checkpoints there: {found})")
+        raise FileNotFoundError(f"--fork-from: no {checkpoint.name} in {checkpoint.parent} "
+                                f"(checkpoints there: {found})")
     source_config = checkpoint.parent / CONFIG_FILE
     if not source_config.is_file():
         raise FileNotFoundError(f"--fork-from: {checkpoint.parent} holds no {CONFIG_FILE}; a fork starts from a "

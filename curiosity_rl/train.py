@@ -20,8 +20,14 @@ import torch
 
 from curiosity_rl import run_dir as R
 from curiosity_rl.config import EXPERIMENTS_DIR, ConfigError
-from curiosity_rl.csv_logging import (METRICS_FILE, CsvLogWriter, ProgressLogger, check_rows_before, inflate_metrics,
-                                      logged_column)
+from curiosity_rl.csv_logging import (
+    METRICS_FILE,
+    CsvLogWriter,
+    ProgressLogger,
+    check_rows_before,
+    inflate_metrics,
+    logged_column,
+)
 from curiosity_rl.distributed import apply_to_config, current_rank, rank_device
 from curiosity_rl.envs import REGISTRY, make
 from curiosity_rl.envs.registry import load_config
@@ -212,7 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--task", required=True, choices=sorted(REGISTRY))
     parser.add_argument("--reward", default="curiosity", choices=REWARDS,
                         help="curiosity: sparse task reward + RND; sparse: no RND; dense: A.3.1's dense terms, no RND")
-    parser.add_argument("--cw", type=float, default=None, help="intrinsic reward weight (default: the task YAML's rnd.weight, Table 1's 100)")
+    parser.add_argument("--cw", type=float, default=None,
+                        help="intrinsic reward weight (default: the task YAML's rnd.weight, Table 1's 100)")
     parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--num-envs", type=int, default=None)
     parser.add_argument("--max-iterations", type=int, default=None, help="default: run.max_iterations (2000)")

@@ -1,11 +1,18 @@
 """Strict YAML loading: extends, overlays and dotted overrides."""
 
 import pytest
-
 import yaml
 
-from curiosity_rl.config import (EXPERIMENTS_DIR, MOVED_TO_TASK_FILES, ConfigError, apply_overrides, drop_moved_keys,
-                                 load_file, load_task_config, strict_merge)
+from curiosity_rl.config import (
+    EXPERIMENTS_DIR,
+    MOVED_TO_TASK_FILES,
+    ConfigError,
+    apply_overrides,
+    drop_moved_keys,
+    load_file,
+    load_task_config,
+    strict_merge,
+)
 from curiosity_rl.envs import make
 
 
@@ -45,7 +52,8 @@ class TestFiles:
         literal = load_task_config("package", ["ablations/all_parts_terminate.yaml"])["env"]
         assert literal["terminations"]["collision_parts"] == ["base", "hip", "thigh", "shank"]
         assert literal["rewards"]["weights"]["part_contact"] == 0.0
-        assert load_task_config("push_door")["env"]["terminations"]["collision_parts"] == literal["terminations"]["collision_parts"]
+        assert (load_task_config("push_door")["env"]["terminations"]["collision_parts"]
+                == literal["terminations"]["collision_parts"])
 
     def test_unknown_key_in_file(self, tmp_path):
         (tmp_path / "base.yaml").write_text("env:\n  a: 1\n")
@@ -94,7 +102,8 @@ class TestFiles:
     def test_every_overlay_applies_to_its_tasks_and_only_those(self, overlay):
         door_only = ("ablations/handle_35mm.yaml", "ablations/oracle_hinge_guidance.yaml", "rewards/dense_door.yaml")
         meant_for = (["push_door", "pull_door"] if overlay in door_only
-                     else ["package"] if overlay in ("rewards/dense_package.yaml", "ablations/package_support_grace.yaml")
+                     else ["package"] if overlay in ("rewards/dense_package.yaml",
+                                                     "ablations/package_support_grace.yaml")
                      else ["push_door", "pull_door", "package"])
         for task in ("push_door", "pull_door", "package"):
             if task in meant_for:
@@ -110,7 +119,8 @@ class TestFiles:
 
 class TestOverrides:
     def test_dotted_values_are_yaml(self):
-        cfg = apply_overrides({"env": {"n": 1, "r": [0, 0], "flag": True}}, ["env.n=7", "env.r=[1, 2]", "env.flag=false"])
+        cfg = apply_overrides({"env": {"n": 1, "r": [0, 0], "flag": True}},
+                              ["env.n=7", "env.r=[1, 2]", "env.flag=false"])
         assert cfg == {"env": {"n": 7, "r": [1, 2], "flag": False}}
 
     @pytest.mark.parametrize("bad", ["env.n", "=3", "env..n=3"])
@@ -190,7 +200,8 @@ class TestMovedKeys:
     their old default and refused otherwise."""
 
     def _saved(self, task: str) -> dict:
-        """A config as a run saved it before the task configs were split: the task's plus the other task's old defaults."""
+        """A config as a run saved it before the task configs were split: the task's plus the other task's old
+        defaults."""
         cfg = load_task_config(task)
         for path, value in MOVED_TO_TASK_FILES.items():
             section = cfg

@@ -30,7 +30,8 @@ class TestContactReader:
         env.qpos[1, lf], env.qpos[1, rf] = -0.72, 0.72  # both front legs swung inwards until they cross
         pairs = D.ContactReader(env).pairs(1)
         assert pairs and all(b not in ("floor", "door", "wall") for _, b in pairs)
-        assert any(a.startswith("LF") and b.startswith("RF") or a.startswith("RF") and b.startswith("LF") for a, b in pairs)
+        assert any(a.startswith("LF") and b.startswith("RF") or a.startswith("RF") and b.startswith("LF")
+                   for a, b in pairs)
 
 
 class TestCollisionPairs:
@@ -64,7 +65,8 @@ class TestDiagnose:
         for i, (x, y) in enumerate([(1.0, 2.0), (1.3, 2.4), (1.3, 2.0)]):
             state = {"base_pos": np.array([[x, y, 0.5], [5.0, 5.0, 0.5]]), "q_hinge": np.zeros(2),
                      "q_handle": np.zeros(2), "robot_contacts": np.zeros((2, len(D.C.COLLISION_BODIES)), dtype=bool)}
-            recorder(env, state, no_flags, np.array([True, False]), np.array([0]) if i == 2 else np.array([], dtype=int))
+            recorder(env, state, no_flags, np.array([True, False]),
+                     np.array([0]) if i == 2 else np.array([], dtype=int))
         (record,) = recorder.records
         assert record["max_base_travel_m"] == pytest.approx(0.5)  # (0.3, 0.4) from the start
         assert record["base_path_m"] == pytest.approx(0.9)

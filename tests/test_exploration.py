@@ -198,7 +198,8 @@ class TestFileAndSettings:
         np.testing.assert_array_equal(E.load(tmp_path / "v2c.npz").steps[0], E.draw_pairs(7, 0, 4, 2, 3)[0])
 
     def test_round_trip_and_refusals(self, tmp_path):
-        spec_dims = make("push_door", cfg=load_config("push_door", overrides=["env.num_envs=2"])).exploration_spec().dims
+        spec_dims = make("push_door",
+                         cfg=load_config("push_door", overrides=["env.num_envs=2"])).exploration_spec().dims
         s = E.Snapshots(task="push_door", dims=spec_dims, n_state=5, pairs=(("hinge angle", "handle angle"),),
                         every=20, samples_per_snapshot=3, rnd=None)
         s.append(0, np.ones((3, 5)), np.zeros(3), np.arange(3), np.full(3, np.nan), None)

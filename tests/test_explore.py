@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import torch
 
-from curiosity_rl import explore as X
 from curiosity_rl import exploration_maps as maps
+from curiosity_rl import explore as X
 from curiosity_rl import train as T
 from curiosity_rl.exploration import ExplorationError, rnd_error, unpack_rnd
 

@@ -51,7 +51,8 @@ class TestSave:
         sparse1, sparse2 = (archive / "push_door" / f"sparse_seed{s}" for s in (1, 2))
         stopped = archive / "push_door" / "curiosity_cw100_seed1"
         for run in (sparse1, sparse2, stopped):
-            assert {p.name for p in run.iterdir()} >= {"config.yaml", "metrics.columns.xz", "exploration.npz", "archive.yaml"}
+            assert {p.name for p in run.iterdir()} >= {"config.yaml", "metrics.columns.xz", "exploration.npz",
+                                                       "archive.yaml"}
             assert not (run / "metrics.csv").exists()
         # the unfinished run keeps its last checkpoint; of the finished sparse seeds only the best keeps one
         assert [p.name for p in stopped.glob("model_*.pt")] == ["model_1.pt"]
@@ -70,7 +71,8 @@ class TestSave:
         assert (stopped / "model_1.pt").read_bytes() == (grid / "push_door" / stopped.name / "model_1.pt").read_bytes()
         progress = (archive / "progress.md").read_text()
         assert "push_door/curiosity_cw100_seed1 | 2 / 4 (unfinished)" in progress and "| 1 / 1 |" in progress
-        assert read_metrics(stopped / "metrics.columns.xz") == read_metrics(grid / "push_door" / "curiosity_cw100_seed1" / "metrics.csv")
+        assert read_metrics(stopped / "metrics.columns.xz") == read_metrics(
+            grid / "push_door" / "curiosity_cw100_seed1" / "metrics.csv")
 
     def test_a_run_that_loses_its_place_as_the_best_gives_up_its_checkpoint_in_its_record_too(self, grid, tmp_path):
         runs, archive = tmp_path / "runs", tmp_path / "archive"
@@ -116,7 +118,8 @@ class TestRestore:
         assert [int(r["iteration"]) for r in after] == [0, 1, 2, 3] and after[:2] == before
         # a finished run without its checkpoint is marked, and train will not start it again from scratch
         bare = [run for run in (fresh / "push_door").glob("sparse_seed*") if not list(run.glob("model_*.pt"))]
-        assert len(bare) == 1 and all((run / G.FINISHED_MARKER).exists() for run in (fresh / "push_door").glob("sparse_*"))
+        assert len(bare) == 1 and all((run / G.FINISHED_MARKER).exists()
+                                      for run in (fresh / "push_door").glob("sparse_*"))
         assert not (stopped / G.FINISHED_MARKER).exists()
         seed = bare[0].name.rsplit("seed", 1)[1]
         assert _train(fresh, "--reward", "sparse", "--seed", seed, "--max-iterations", "2", "--resume") == 2

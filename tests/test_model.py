@@ -5,8 +5,8 @@ import pytest
 import torch
 
 from curiosity_rl.envs import constants as C
-from tests.conftest import quadruped_env
 from curiosity_rl.envs.registry import task_model
+from tests.conftest import quadruped_env
 
 
 class TestRobotModel:

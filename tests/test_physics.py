@@ -120,7 +120,8 @@ class TestSimOptions:
         assert excluded.nexclude == plain.nexclude + len(C.UNREACHABLE_BODY_PAIRS)
         names = {tuple(sorted(pair)) for pair in C.UNREACHABLE_BODY_PAIRS}
         # Pairs that can touch stay tested, so their contact still ends an episode.
-        for pair in (("LF_SHANK", "RF_SHANK"), ("LF_WHEEL", "LH_WHEEL"), ("LF_SHANK", "base"), ("LF_THIGH", "RF_THIGH")):
+        for pair in (("LF_SHANK", "RF_SHANK"), ("LF_WHEEL", "LH_WHEEL"), ("LF_SHANK", "base"),
+                     ("LF_THIGH", "RF_THIGH")):
             assert tuple(sorted(pair)) not in names
 
     def test_unreachable_pairs_never_touch(self):

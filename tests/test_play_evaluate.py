@@ -6,8 +6,8 @@ import subprocess
 import sys
 
 import numpy as np
-import torch
 import pytest
+import torch
 
 from curiosity_rl import evaluate as E
 from curiosity_rl import play as P

@@ -10,7 +10,6 @@ from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.door_env import DoorEnv
 from curiosity_rl.envs.registry import task_model
 from curiosity_rl.envs.scene import build_model
-
 from tests.conftest import load_benchmark
 
 
@@ -54,13 +53,15 @@ def test_old_handle_overlay_builds_the_old_lever():
     from curiosity_rl.envs import make
     cfg = load_task_config("push_door", overlays=[EXPERIMENTS_DIR / "ablations" / "handle_35mm.yaml"])
     env = make("push_door", 2, seed=0, cfg=cfg)
-    lever_x = env.model.geom_pos[env.model.geom("handle_lever").id][0] + env.model.body_pos[env.model.body(C.DOOR_HANDLE_BODY).id][0]
+    lever_x = (env.model.geom_pos[env.model.geom("handle_lever").id][0]
+               + env.model.body_pos[env.model.body(C.DOOR_HANDLE_BODY).id][0])
     assert abs(lever_x - (-0.055)) < 1e-9  # door frame: face at -0.02, lever 35 mm in front of it
 
 
 def test_runs_saved_before_the_standoff_key_keep_the_old_lever(tmp_path):
     """play / evaluate of a run whose config predates `handle_standoff` rebuild its 35 mm lever."""
     import yaml
+
     from curiosity_rl.rollout import load_run_config
     cfg = load_task_config("push_door")
     del cfg["env"]["task"]["door"]["handle_standoff"]

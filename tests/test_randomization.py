@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from curiosity_rl.envs import make
-from tests.conftest import quadruped_env
 from curiosity_rl.envs.randomization import check_mean_range, uniform_mean_range
+from tests.conftest import quadruped_env
 
 N = 256
 

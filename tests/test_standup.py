@@ -137,7 +137,8 @@ class TestCurriculumSpawns:
     def test_the_reramp_overlay_replaces_one_window_by_two(self):
         from curiosity_rl.config import load_task_config
 
-        overlays = [f"experiments/ablations/standup_curriculum{tail}.yaml" for tail in ("", "_2048envs", "_2048envs_reramp")]
+        overlays = [f"experiments/ablations/standup_curriculum{tail}.yaml"
+                    for tail in ("", "_2048envs", "_2048envs_reramp")]
         cfg = load_task_config("push_door", overlays)
         assert cfg["env"]["spawn"]["joint_deviation_curriculum"] == [[200, 350], [1000, 1300]]
         assert cfg["env"]["num_envs"] == 2048

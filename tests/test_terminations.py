@@ -7,7 +7,6 @@ import torch
 from curiosity_rl.config import ConfigError
 from curiosity_rl.envs import constants as C
 from curiosity_rl.envs import make
-
 from tests.conftest import quadruped_env
 
 
@@ -26,7 +25,8 @@ class TestTerminations:
         assert not extras["time_outs"].any()
 
     def test_base_too_low(self):
-        env = quadruped_env("push_door", 2, seed=0, terminations={"collision": False, "base_height_min": 1.0})  # above any quadruped spawn
+        env = quadruped_env("push_door", 2, seed=0,
+                            terminations={"collision": False, "base_height_min": 1.0})  # above any quadruped spawn
         _, _, dones, extras = _step(env)
         assert dones.all() and extras["log"]["Episode_Termination/base_low"] == 1.0
 
@@ -96,7 +96,8 @@ class TestTerminations:
 
     def test_package_grace_must_be_seconds(self):
         for bad in (-0.1, 2.0):
-            with pytest.raises(ValueError, match=r"package_unsupported_grace_s must be a number of seconds in \[0, 1\]"):
+            with pytest.raises(ValueError,
+                               match=r"package_unsupported_grace_s must be a number of seconds in \[0, 1\]"):
                 quadruped_env("package", 1, seed=0, terminations={"package_unsupported_grace_s": bad})
         with pytest.raises(ConfigError, match="package_unsupported_grace_s' expects"):  # the config's type check
             quadruped_env("package", 1, seed=0, terminations={"package_unsupported_grace_s": "0.1s"})
@@ -165,8 +166,8 @@ class TestCollisionScope:
     def test_stood_up_rate_counts_episodes_that_stood_at_any_step(self):
         # Standing spawns stand from their first step; four-wheel spawns with zero actions never get up.
         for spawn, expected in (("standing", 1.0), ("four wheels", 0.0)):
-            env = (make("push_door", 2, seed=0, episode_length_s=0.1, spawn={"biped_fraction": 1.0}) if spawn == "standing"
-                   else quadruped_env("push_door", 2, seed=0, episode_length_s=0.1))
+            env = (make("push_door", 2, seed=0, episode_length_s=0.1, spawn={"biped_fraction": 1.0})
+                   if spawn == "standing" else quadruped_env("push_door", 2, seed=0, episode_length_s=0.1))
             for _ in range(5):
                 _, _, dones, extras = _step(env)
             assert dones.all()

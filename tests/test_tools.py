@@ -67,9 +67,9 @@ class TestShareMetricsRows:
 
     @staticmethod
     def _runs(root: Path) -> dict[str, str]:
-        from curiosity_rl import csv_logging as L
-
         import numpy as np
+
+        from curiosity_rl import csv_logging as L
 
         rng = np.random.default_rng(0)
         header = "iteration,env_steps,Metrics/success_rate\r\n"

@@ -215,7 +215,8 @@ class TestConfig:
         assert train_cfg["algorithm"]["rnd_cfg"]["reward_normalization"] is False
 
     def test_full_obs_rnd(self):
-        args = T.build_parser().parse_args(["--task", "push_door", "--overlay", "experiments/ablations/full_obs_rnd.yaml"])
+        args = T.build_parser().parse_args(["--task", "push_door", "--overlay",
+                                            "experiments/ablations/full_obs_rnd.yaml"])
         assert runner_cfg(T.resolve_config(args))["obs_groups"]["rnd_state"] == ["policy"]
 
     def test_sparse_has_no_rnd(self):

@@ -479,7 +479,8 @@ class LocoManipEnv(VecEnv):
         self.practice_episode[ids] = False if practice is None else self.arrays.asarray(practice)
         # Model fields: global friction, added base mass; the task adds its own.
         self.geom_friction[ids, :, 0] = put(uniform_mean_range(self.rng, rand["friction"], n)[:, None])
-        self.body_mass[ids, self.base_id] = put(self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n))
+        self.body_mass[ids, self.base_id] = put(
+            self.base_mass + uniform_mean_range(self.rng, rand["added_base_mass"], n))
         self._task_randomize_model(ids)
         self.sim.apply_model(ids)
 

@@ -25,7 +25,6 @@ from curiosity_rl.envs.rewards import Params, RewardTerm, State, as_float, dista
 from curiosity_rl.envs.scene import add_hooks
 from curiosity_rl.envs.xp import copy, mean, namespace, to_numpy
 
-
 AJAR_RAD = 0.5  # hinge angle past which `Metrics/door_ajar` counts a door as opened, short of success
 
 

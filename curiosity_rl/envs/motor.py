@@ -6,8 +6,8 @@ Two actuator models, chosen by `control.actuator` in the YAML:
   with the continuous torque limits as force ranges. MuJoCo integrates the gains implicitly and the env
   steps all substeps of a policy step in one batch call: the fast default.
 - "dc_motor": the torque of a DC motor's torque-speed line (as Isaac Lab's DCMotor model of ANYdrive),
-  computed in the env's array namespace at every physics substep: at joint speed w the torque available in the direction of
-  motion falls linearly from the saturation torque at w = 0 to zero at the no-load speed, and is capped by
+  computed in the env's array namespace at every physics substep: at joint speed w the torque available in the
+  direction of motion falls linearly from the saturation torque at w = 0 to zero at the no-load speed, and is capped by
   the continuous limit. This enforces the 7.5 rad/s leg speed limit, at ~10% of the throughput.
 """
 

@@ -11,6 +11,7 @@ from curiosity_rl.envs import constants as C
 from curiosity_rl.envs.math_utils import rotate_inverse
 from curiosity_rl.envs.xp import namespace
 
+
 @dataclass(frozen=True)
 class Frames:
     """Base and camera frames of every env at the current state, shared by the observation terms."""

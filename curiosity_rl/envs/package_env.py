@@ -140,7 +140,8 @@ class PackageEnv(LocoManipEnv):
 
     def _task_randomize_model(self, ids) -> None:
         rand, n = self.env_cfg["randomization"], ids.shape[0]
-        self.body_mass[ids, self.package_id] = self.arrays.asarray(uniform_mean_range(self.rng, rand["package_mass"], n))
+        self.body_mass[ids, self.package_id] = self.arrays.asarray(
+            uniform_mean_range(self.rng, rand["package_mass"], n))
         bin_xy = self.bin_pos0[:2] + uniform_mean_range(self.rng, rand["bin_xy"], (n, 2))
         side, limit = self.bin_y_limit
         bin_xy[:, 1] = side * np.maximum(side * bin_xy[:, 1], side * limit)
@@ -166,13 +167,16 @@ class PackageEnv(LocoManipEnv):
         horizontal = xp.max(xp.abs(offset[:, :2]), axis=1)
         state["package_pos"] = package
         state["package_vel"] = copy(self.qvel[:, self.package_dadr: self.package_dadr + 3])
-        state["package_in_bin"] = (horizontal < self.bin_inner_half) & (offset[:, 2] > 0) & (offset[:, 2] < self.bin_height)
+        state["package_in_bin"] = ((horizontal < self.bin_inner_half) & (offset[:, 2] > 0)
+                                   & (offset[:, 2] < self.bin_height))
         state["package_near_bin"] = horizontal < self.bin_inner_half + self.near_bin_margin
         state["package_supported"] = xp.any(self.sensordata[:, self.support_adr] > 0, axis=1)
         state["table_force"] = self.sensordata[:, self.table_force_adr]  # fancy indexing copies
         wheels = self.xpos[:, self.front_wheel_ids]  # LF, RF
-        state["left_wheel_package_dist"] = norm(wheels[:, 0] - self.site_xpos[:, self.sites[C.PACKAGE_LEFT_SITE]], axis=1)
-        state["right_wheel_package_dist"] = norm(wheels[:, 1] - self.site_xpos[:, self.sites[C.PACKAGE_RIGHT_SITE]], axis=1)
+        state["left_wheel_package_dist"] = norm(wheels[:, 0] - self.site_xpos[:, self.sites[C.PACKAGE_LEFT_SITE]],
+                                                axis=1)
+        state["right_wheel_package_dist"] = norm(wheels[:, 1] - self.site_xpos[:, self.sites[C.PACKAGE_RIGHT_SITE]],
+                                                 axis=1)
         state["package_bin_dist"] = norm(offset, axis=1)
 
     def _task_rnd_state(self, cam_pos):

@@ -29,7 +29,8 @@ FORMAT_VERSION = 1
 class StandUpDemos:
     """Per demo i, states 0..length[i] (inclusive) of a scripted stand-up; the robot stood on the last."""
 
-    qpos: np.ndarray    # (M, T, 7 + nact): base free joint, then the actuated joints, in constants.ACTUATED_JOINTS order
+    qpos: np.ndarray    # (M, T, 7 + nact): base free joint, then the actuated joints, in
+                        # constants.ACTUATED_JOINTS order
     qvel: np.ndarray    # (M, T, 6 + nact)
     length: np.ndarray  # (M,) index of each demo's last (stood-up) state
     step_dt: float      # s between states: the policy step of the env that recorded them

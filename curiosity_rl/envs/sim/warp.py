@@ -23,10 +23,9 @@ from __future__ import annotations
 import contextlib
 
 import mujoco
+import mujoco_warp as mjw  # optional (setup.py's `gpu` extra): curiosity_rl.envs.sim imports this module lazily
 import numpy as np
 import torch
-
-import mujoco_warp as mjw  # optional (setup.py's `gpu` extra): curiosity_rl.envs.sim imports this module lazily
 import warp as wp
 
 from curiosity_rl.envs.xp import host_ids, sim_namespace, to_numpy
