@@ -30,23 +30,23 @@ class Condition:
         return values < self.value if self.op == "<" else values > self.value
 
 
-def parse_conditions(text: str, names: list[str]) -> tuple[Condition, ...]:
-    """`"a<0.75,b>1.5"` as Conditions; each name one of `names`, each value a number."""
+def parse_conditions(text: str, names: list[str], option: str = "--share") -> tuple[Condition, ...]:
+    """`"a<0.75,b>1.5"` as Conditions; each name one of `names`, each value a number (errors name `option`)."""
     conditions = []
     for item in text.split(","):
         ops = [op for op in "<>" if op in item]
         parts = item.split(ops[0]) if len(ops) == 1 else []
         if len(parts) != 2 or not parts[0].strip():
-            raise ExplorationError(f"--share takes 'dim<value' or 'dim>value' items separated by commas, got {item!r}")
+            raise ExplorationError(f"{option} takes 'dim<value' or 'dim>value' items separated by commas, got {item!r}")
         dim = parts[0].strip()
         if dim not in names:
-            raise ExplorationError(f"--share: unknown dimension {dim!r}; known: {names}")
+            raise ExplorationError(f"{option}: unknown dimension {dim!r}; known: {names}")
         try:
             value = float(parts[1])
         except ValueError:
-            raise ExplorationError(f"--share: {parts[1].strip()!r} in {item!r} is not a number") from None
+            raise ExplorationError(f"{option}: {parts[1].strip()!r} in {item!r} is not a number") from None
         if not np.isfinite(value):
-            raise ExplorationError(f"--share: the value in {item!r} must be finite")
+            raise ExplorationError(f"{option}: the value in {item!r} must be finite")
         conditions.append(Condition(dim, ops[0], value))
     return tuple(conditions)
 

@@ -197,3 +197,41 @@ class TestPhaseMeans:
                 phase_means.main(argv)
             captured = capsys.readouterr()
             assert message in captured.err and captured.out == ""
+
+
+class TestEpisodeSplit:
+    """tools/episode_split.py: an outcome's share among the episodes that meet a condition and the others."""
+
+    @staticmethod
+    def _episodes(path: Path, pairs: list[tuple[float, float]]) -> Path:
+        path.parent.mkdir(parents=True)
+        lines = ["final_base_dy_m,max_hinge_rad,end"] + [f"{dy},{h},time_out" for dy, h in pairs]
+        path.write_text("\n".join(lines) + "\n")
+        return path
+
+    def test_shares_per_file_and_pooled(self, tmp_path, capsys):
+        import episode_split
+
+        a = self._episodes(tmp_path / "run_a" / "episodes.csv", [(-1.0, 1.7), (-0.9, 0.2), (0.1, 0.3), (0.2, 1.6)])
+        b = self._episodes(tmp_path / "run_b" / "episodes.csv", [(0.0, 0.1), (0.3, 0.0)])
+        argv = [str(a), str(b), "--split", "final_base_dy_m<-0.5", "--outcome", "max_hinge_rad>1.5"]
+        assert episode_split.main(argv) == 0
+        out = capsys.readouterr().out
+        assert "| final_base_dy_m < -0.5 | max_hinge_rad > 1.5 among them | among the others |" in out
+        assert "| run_a | 4 | 0.50 (2) | 0.50 | 0.50 |" in out
+        assert "| run_b | 2 | 0.00 (0) | - | 0.00 |" in out
+        assert "| all | 6 | 0.33 (2) | 0.50 | 0.25 |" in out
+
+    def test_bad_input(self, tmp_path, capsys):
+        import episode_split
+
+        a = self._episodes(tmp_path / "run_a" / "episodes.csv", [(-1.0, 1.7)])
+        for argv, message in (([str(a), "--split", "dy<0", "--outcome", "max_hinge_rad>1"], "unknown dimension 'dy'"),
+                              ([str(a), "--split", "end<0", "--outcome", "max_hinge_rad>1"], "'end' is not numeric"),
+                              ([str(a), "--split", "max_hinge_rad<0,final_base_dy_m<0", "--outcome", "max_hinge_rad>1"],
+                               "one condition each"),
+                              ([str(tmp_path / "none.csv"), "--split", "a<0", "--outcome", "b>0"], "not a file")):
+            with pytest.raises(SystemExit):
+                episode_split.main(argv)
+            captured = capsys.readouterr()
+            assert message in captured.err and captured.out == ""
