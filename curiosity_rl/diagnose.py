@@ -90,6 +90,26 @@ def collision_pairs(seen: set[tuple[str, str]], sensed: list[str]) -> list[tuple
     return sorted(seen | {(body, WITHIN_STEP) for body in sensed if body not in touching})
 
 
+def door_hinge_frame(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray, float]:
+    """(hinge xy, the closed door's direction from the hinge in the ground plane, the sign of its opening
+    rotation about +z) of a door scene: a pull door opens towards the robot (+1 here), a push door away."""
+    door = model.body(C.DOOR_BODY)
+    hinge = model.joint(C.DOOR_HINGE)
+    panel = model.geom("door_panel").pos[:2]
+    return door.pos[:2].copy(), panel / np.linalg.norm(panel), float(np.sign(hinge.axis[2]))
+
+
+def around_hinge(frame: tuple[np.ndarray, np.ndarray, float], xy: np.ndarray) -> tuple[float, float]:
+    """A ground-plane point in polar coordinates about the door's hinge axis: its distance (m) and the hinge
+    angle at which the door would point at it (rad, 0 = closed, in the door's opening direction; negative on
+    the other side of the wall's plane when closed). A base at a distance below the door's width and an
+    angle below 1.5 rad stands where the door must swing through to reach eq. (2)'s window."""
+    hinge, closed, sign = frame
+    v = np.asarray(xy, dtype=float) - hinge
+    cross = closed[0] * v[1] - closed[1] * v[0]  # z of closed x v: the rotation from the closed door to v
+    return float(np.hypot(*v)), float(np.arctan2(sign * cross, closed @ v))
+
+
 class EpisodeRecorder:
     """A step observer of the env (env.step_observers) that fills one record per finished episode."""
 
@@ -113,6 +133,8 @@ class EpisodeRecorder:
         self.records: list[dict] = []
         self.collisions: collections.Counter = collections.Counter()
         self.finished = np.zeros(n, dtype=bool)
+        if self.task_kind == "door":
+            self.hinge_frame = door_hinge_frame(self.reader.model)
 
     def __call__(self, env, state, terminations, time_outs, done_ids) -> None:
         live = ~self.finished
@@ -149,6 +171,8 @@ class EpisodeRecorder:
             if self.task_kind == "door":
                 record |= {"max_hinge_rad": float(self.max_hinge[sim]), "final_hinge_rad": float(state["q_hinge"][sim]),
                            "max_handle_rad": float(self.max_handle[sim]), "unlocked": bool(env.unlocked[sim])}
+                distance, angle = around_hinge(self.hinge_frame, state["base_pos"][sim, :2])
+                record |= {"final_base_hinge_m": distance, "final_base_hinge_rad": angle}
             elif self.task_kind == "package":
                 dx, dy = state["package_pos"][sim, :2] - env.package_start[sim]
                 record |= {"max_package_shift_m": float(self.max_package_shift[sim]),
@@ -170,7 +194,9 @@ class EpisodeRecorder:
     def _base_offset(self, xy: np.ndarray, sim: int) -> dict:
         dx, dy = xy - self.base_start[sim]
         return {"final_base_travel_m": float(np.hypot(dx, dy)), "final_base_dx_m": float(dx),
-                "final_base_dy_m": float(dy)}
+                "final_base_dy_m": float(dy), "start_base_x_m": float(self.base_start[sim, 0]),
+                "start_base_y_m": float(self.base_start[sim, 1]), "final_base_x_m": float(xy[0]),
+                "final_base_y_m": float(xy[1])}
 
     def _touch_label(self, robot_part: str, partner: str) -> str | None:
         """Front-wheel and hook contacts with the task's objects, the interactions the task needs."""

@@ -74,6 +74,26 @@ class TestDiagnose:
         assert (record["final_base_dx_m"], record["final_base_dy_m"]) == pytest.approx((0.3, 0.0))
         assert recorder.path_length[1] == 0.0  # the other env stood still
         assert "base travel" in D.base_travel_summary(recorder.records)
+        assert (record["start_base_x_m"], record["start_base_y_m"]) == pytest.approx((1.0, 2.0))
+        assert (record["final_base_x_m"], record["final_base_y_m"]) == pytest.approx((1.3, 2.0))
+
+    @pytest.mark.parametrize("task, sign", [("pull_door", 1.0), ("push_door", -1.0)])
+    def test_where_the_base_ends_about_the_hinge(self, task, sign):
+        """door.xml: hinge at (1.5, -0.47), the closed door along +y; a pull door swings towards the robot."""
+        env = make(task, 1, seed=0)
+        frame = D.door_hinge_frame(D.ContactReader(env).model)
+        assert frame[0] == pytest.approx((1.5, -0.47)) and frame[1] == pytest.approx((0.0, 1.0)) and frame[2] == sign
+        # in front of the door's free half, beside the hinge out of its sweep, on the far side of the wall
+        cases = (((0.8, 0.2), 0.969, 0.807), ((0.8, -1.0), 0.878, 2.219), ((2.0, 0.2), 0.836, -0.641))
+        for xy, distance, angle in cases:
+            assert D.around_hinge(frame, np.array(xy)) == pytest.approx((distance, sign * angle), abs=1e-3)
+        recorder = D.EpisodeRecorder(env, contact_envs=0)
+        state = {"base_pos": np.array([[0.8, -1.0, 0.5]]), "q_hinge": np.zeros(1), "q_handle": np.zeros(1),
+                 "robot_contacts": np.zeros((1, len(D.C.COLLISION_BODIES)), dtype=bool)}
+        recorder(env, state, {"collision": np.zeros(1, dtype=bool)}, np.array([True]), np.array([0]))
+        (record,) = recorder.records
+        assert (record["final_base_hinge_m"], record["final_base_hinge_rad"]) == pytest.approx((0.878, sign * 2.219),
+                                                                                                abs=1e-3)
 
     def test_cli_writes_tables(self, tmp_path, capsys):
         out = tmp_path / "diag"

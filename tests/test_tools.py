@@ -152,6 +152,10 @@ class TestDiagnoseGrid:
         assert "up to date push_door/sparse_seed0" in capsys.readouterr().err
         assert diagnose_grid.main([*argv[:-2], "--seed", "6"]) == 0  # another seed: diagnosed again
         assert "diagnosed push_door/sparse_seed0" in capsys.readouterr().err
+        (out / "push_door" / "sparse_seed0" / "strip.png").write_bytes(b"png")
+        assert diagnose_grid.main([*argv[:-2], "--seed", "6", "--force"]) == 0  # up to date, diagnosed again
+        assert "diagnosed push_door/sparse_seed0" in capsys.readouterr().err
+        assert (out / "push_door" / "sparse_seed0" / "strip.png").read_bytes() == b"png"
 
     def test_bad_input(self, tmp_path, capsys):
         import diagnose_grid

@@ -38,8 +38,9 @@ def is_current(summary: Path, header: str) -> bool:
     return summary.is_file() and summary.read_text().startswith(header)
 
 
-def diagnose_grid(runs: Path, out: Path, episodes: int, seed: int) -> list[str]:
-    """Diagnose each finished run not yet diagnosed at its final checkpoint; returns a line per run."""
+def diagnose_grid(runs: Path, out: Path, episodes: int, seed: int, force: bool = False) -> list[str]:
+    """Diagnose each finished run not yet diagnosed at its final checkpoint (every finished run with
+    `force`, e.g. after diagnose records more per episode); returns a line per run."""
     lines = []
     for state in runs_under(runs):
         if not state.finished:
@@ -50,7 +51,7 @@ def diagnose_grid(runs: Path, out: Path, episodes: int, seed: int) -> list[str]:
             continue
         target = out / state.rel
         header = f"{diagnose.summary_header(f'{state.path}, {ckpt.name}', False, seed)}\n{episodes} episodes:"
-        if is_current(target / diagnose.SUMMARY_FILE, header):
+        if not force and is_current(target / diagnose.SUMMARY_FILE, header):
             lines.append(f"up to date {state.rel}")
             continue
         code = diagnose.main(["--run", str(state.path), "--checkpoint", ckpt.name, "--episodes", str(episodes),
@@ -67,6 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=256, help="one per env")
     parser.add_argument("--seed", type=int, default=777, help="the rollouts' seed (not a training seed)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads (MuJoCo's: the run's config)")
+    parser.add_argument("--force", action="store_true", help="diagnose again the runs already diagnosed (their "
+                        "other files, e.g. a frame strip, are kept)")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         print(f"error: --episodes must be >= 1, got {args.episodes}", file=sys.stderr)
@@ -75,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
 
     torch.set_num_threads(args.threads)
     try:
-        lines = diagnose_grid(args.runs, args.out, args.episodes, args.seed)
+        lines = diagnose_grid(args.runs, args.out, args.episodes, args.seed, args.force)
     except ArchiveError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
