@@ -225,6 +225,9 @@ class TestEpisodeSplit:
         assert "| run_a | 4 | 0.50 (2) | 0.50 | 0.50 |" in out
         assert "| run_b | 2 | 0.00 (0) | - | 0.00 |" in out
         assert "| all | 6 | 0.33 (2) | 0.50 | 0.25 |" in out
+        argv = [str(a), "--split", "final_base_dy_m<-0.5,max_hinge_rad<1.0", "--outcome", "final_base_dy_m<-0.95"]
+        assert episode_split.main(argv) == 0  # both split conditions must hold: only (-0.9, 0.2)
+        assert "| run_a | 4 | 0.25 (1) | 0.00 | 0.33 |" in capsys.readouterr().out
 
     def test_bad_input(self, tmp_path, capsys):
         import episode_split
@@ -232,8 +235,8 @@ class TestEpisodeSplit:
         a = self._episodes(tmp_path / "run_a" / "episodes.csv", [(-1.0, 1.7)])
         for argv, message in (([str(a), "--split", "dy<0", "--outcome", "max_hinge_rad>1"], "unknown dimension 'dy'"),
                               ([str(a), "--split", "end<0", "--outcome", "max_hinge_rad>1"], "'end' is not numeric"),
-                              ([str(a), "--split", "max_hinge_rad<0,final_base_dy_m<0", "--outcome", "max_hinge_rad>1"],
-                               "one condition each"),
+                              ([str(a), "--split", "max_hinge_rad<0", "--outcome", "max_hinge_rad>1,final_base_dy_m<0"],
+                               "--outcome takes one condition"),
                               ([str(tmp_path / "none.csv"), "--split", "a<0", "--outcome", "b>0"], "not a file")):
             with pytest.raises(SystemExit):
                 episode_split.main(argv)

@@ -5,7 +5,8 @@ not: e.g. whether the pull door opens in the episodes where the robot ends besid
         --split "final_base_dy_m<-0.5" --outcome "max_hinge_rad>1.5"
 
 Reads the episodes.csv files `diagnose` writes (one row per episode); a row per file (named by its folder)
-and one over all of them. Conditions are `column<value` or `column>value` on a numeric column.
+and one over all of them. Conditions are `column<value` or `column>value` on a numeric column; --split may
+join several with commas (all must hold).
 """
 
 from __future__ import annotations
@@ -36,8 +37,9 @@ def row(label: str, split: np.ndarray, outcome: np.ndarray) -> str:
             f"{_share(outcome[~split])} |")
 
 
-def table(paths: list[Path], split: Condition, outcome: Condition) -> str:
-    lines = [f"| episodes of | n | {split.label()} | {outcome.label()} among them | among the others |",
+def table(paths: list[Path], split: tuple[Condition, ...], outcome: Condition) -> str:
+    label = " and ".join(c.label() for c in split)
+    lines = [f"| episodes of | n | {label} | {outcome.label()} among them | among the others |",
              "|---|---|---|---|---|"]
     pooled_split, pooled_outcome = [], []
     for path in paths:
@@ -45,10 +47,10 @@ def table(paths: list[Path], split: Condition, outcome: Condition) -> str:
             rows = list(csv.DictReader(f))
         if not rows:
             raise ValueError(f"{path}: no episodes")
-        for condition in (split, outcome):
+        for condition in (*split, outcome):
             if condition.dim not in rows[0]:
                 raise ValueError(f"{path}: no column {condition.dim!r}; it has {sorted(rows[0])}")
-        s = split.holds(_column(rows, split.dim, path))
+        s = np.logical_and.reduce([c.holds(_column(rows, c.dim, path)) for c in split])
         o = outcome.holds(_column(rows, outcome.dim, path))
         lines.append(row(path.parent.name, s, o))
         pooled_split.append(s)
@@ -62,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("episodes", nargs="+", type=Path, help="episodes.csv files written by diagnose")
     parser.add_argument("--split", required=True,
-                        help="the condition that splits the episodes, e.g. 'final_base_dy_m<-0.5'")
+                        help="the condition(s) that split the episodes, e.g. 'final_base_dy_m<-0.5'")
     parser.add_argument("--outcome", required=True, help="the condition counted in each part, e.g. 'max_hinge_rad>1.5'")
     args = parser.parse_args(argv)
     missing = [str(p) for p in args.episodes if not p.is_file()]
@@ -71,12 +73,12 @@ def main(argv: list[str] | None = None) -> int:
     with args.episodes[0].open(newline="") as f:
         names = next(csv.reader(f), [])
     try:
-        (split,) = parse_conditions(args.split, names, "--split")
+        split = parse_conditions(args.split, names, "--split")
         (outcome,) = parse_conditions(args.outcome, names, "--outcome")
     except ExplorationError as error:
         parser.error(str(error))
     except ValueError:
-        parser.error("--split and --outcome take one condition each")
+        parser.error("--outcome takes one condition")
     try:
         text = table(args.episodes, split, outcome)
     except ValueError as error:
