@@ -4,6 +4,7 @@ front leg presses the handle, hooks the lever from behind, pulls the door past 1
     python benchmarks/pull_door_probe.py                       # Table 3 means; prints phase by phase
     python benchmarks/pull_door_probe.py --video docs/results/pull_door_probe.mp4
     python benchmarks/pull_door_probe.py --trials 20 --seed 0  # door parameters drawn from Table 3
+    python benchmarks/pull_door_probe.py --hold-base           # the same pull, the base held where it starts
 
 The model is the pull-door task's (same MJCF, hooks, actuators, gains, torque limits, joint limits and
 physics settings as training); the door gets eq. (4)'s constant torque, spring and damping as the env
@@ -18,6 +19,8 @@ applies them, and the latch opens once the handle passes `task.door.unlock_thres
   limit), rate-limited, with a task-space integral that removes the PD's sag; the wheel's velocity target
   turns the hook to a commanded direction. Every target goes through the same PD actuators as the
   policy's (position targets for the legs, velocity targets for the wheels).
+With --hold-base the base stays where the pull starts, in front of the door's free half (the learned
+policies that stall end there: docs/results/fig4/README.md), to see whether the door's swing meets the robot.
 The left front leg is folded out of the way. Success: the hinge ends inside eq. (2)'s window [1.5, 2.1]
 after the hold and no contact of a terminating body (constants.COLLISION_BODIES) happened on the way.
 """
@@ -82,7 +85,8 @@ class Result:
 
 
 class PullProbe:
-    def __init__(self, door: DoorParams, render: bool = False):
+    def __init__(self, door: DoorParams, render: bool = False, hold_base: bool = False):
+        self.hold_base = hold_base  # keep the base where the pull starts instead of driving it round the hinge
         cfg = load_task_config("pull_door")["env"]
         self.unlock_threshold = float(cfg["task"]["door"]["unlock_threshold"])
 
@@ -288,11 +292,12 @@ class PullProbe:
         def along_door():
             return self.door_frame() @ forward
 
+        pull_base = None if self.hold_base else self._drive
+        hold_base = None if self.hold_base else (lambda: self._drive(0.0))
         for second in range(7):  # the integral restarts every second: a slipped hook does not wind it up
-            self.phase(f"pull {second + 1} s", 1.0, lambda: self.behind_lever(PULL_LEAD), along_door, self._drive)
+            self.phase(f"pull {second + 1} s", 1.0, lambda: self.behind_lever(PULL_LEAD), along_door, pull_base)
         for second in range(3):
-            self.phase(f"hold {second + 1} s", 1.0, lambda: self.behind_lever(PULL_LEAD), along_door,
-                       lambda: self._drive(0.0))
+            self.phase(f"hold {second + 1} s", 1.0, lambda: self.behind_lever(PULL_LEAD), along_door, hold_base)
         return self.result
 
 
@@ -301,10 +306,14 @@ def main() -> int:
     parser.add_argument("--video", help="write the probe's video (wide view | close-up of the hook) here")
     parser.add_argument("--trials", type=int, default=0, help="also run this many Table 3 door draws")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--hold-base", action="store_true", help="keep the base where the pull starts (in front "
+                        "of the door) instead of driving it round the hinge")
     args = parser.parse_args()
+    if args.trials < 0:
+        parser.error(f"--trials must be >= 0, got {args.trials}")
     if args.video:
         os.environ.setdefault("MUJOCO_GL", "egl")
-    probe = PullProbe(DoorParams(), render=bool(args.video))
+    probe = PullProbe(DoorParams(), render=bool(args.video), hold_base=args.hold_base)
     result = probe.run()
     for name, t, hinge, handle in result.phases:
         print(f"{name:16s} t={t:5.2f} s  hinge {hinge:6.3f} rad  handle {handle:6.3f} rad")
@@ -321,7 +330,7 @@ def main() -> int:
         wins = 0
         for trial in range(args.trials):
             door = DoorParams.draw(rng, rand)
-            res = PullProbe(door).run()
+            res = PullProbe(door, hold_base=args.hold_base).run()
             wins += res.success
             print(f"trial {trial}: {door} -> hinge {res.hinge:.3f}, contacts {res.collisions or 'none'}")
         print(f"{wins}/{args.trials} Table 3 draws opened and held (seed {args.seed})")

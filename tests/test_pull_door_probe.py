@@ -48,6 +48,16 @@ def test_scripted_pull_opens_and_holds_the_door():
     assert not result.collisions, result.collisions
 
 
+def test_the_same_pull_with_the_base_held_in_front_is_stopped_by_the_door_meeting_the_base():
+    """The stall of the learned pull-door policies that stay in front of the door (docs/results/fig4/README.md):
+    held where the pull starts, the door swings into the base at about 0.38 rad and the hook loses the lever."""
+    probe = load_benchmark("pull_door_probe")
+    result = probe.PullProbe(probe.DoorParams(), hold_base=True).run()
+    assert result.unlocked_at is not None, result.phases
+    assert 0.2 < result.max_hinge < 0.6 and result.hinge < 1.5, result.phases
+    assert ("base", "door_panel") in result.collisions, result.collisions
+
+
 def test_old_handle_overlay_builds_the_old_lever():
     from curiosity_rl.config import EXPERIMENTS_DIR
     from curiosity_rl.envs import make
