@@ -14,6 +14,7 @@ import argparse
 import os
 import signal
 import sys
+import warnings
 from pathlib import Path
 
 import torch
@@ -174,8 +175,18 @@ def train(args: argparse.Namespace) -> Path:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
     if rank.writes:
-        runner.export_policy_to_onnx(str(run_dir), R.POLICY_FILE)
+        export_policy(runner, run_dir)
     return run_dir
+
+
+def export_policy(runner, run_dir: Path) -> None:
+    """Write the final policy as ONNX. torch 2.13's exporter deep-copies its own pytree specs and so warns
+    about its own deprecated `LeafSpec` check, once per export; nothing here calls it, so only that warning is
+    silenced."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"`isinstance\(treespec, LeafSpec\)` is deprecated",
+                                category=FutureWarning)
+        runner.export_policy_to_onnx(str(run_dir), R.POLICY_FILE)
 
 
 def save_atomically(runner) -> None:
