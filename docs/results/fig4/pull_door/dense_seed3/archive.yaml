@@ -1,7 +1,7 @@
-iterations: 598
+iterations: 2000
 max_iterations: 2000
-finished: false
+finished: true
 final_success_last10: 0.0
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_500.pt
+checkpoint: null
