@@ -157,6 +157,32 @@ class TestDiagnoseGrid:
         assert "diagnosed push_door/sparse_seed0" in capsys.readouterr().err
         assert (out / "push_door" / "sparse_seed0" / "strip.png").read_bytes() == b"png"
 
+    def test_strip_drawn_once_and_a_short_video_named(self, tmp_path, capsys, monkeypatch):
+        from PIL import Image
+
+        import diagnose_grid
+        from curiosity_rl import train as T
+
+        runs, out = tmp_path / "runs", tmp_path / "diagnose"
+        tiny = ["--task", "push_door", "--num-envs", "4", "--max-iterations", "2", "--set", "train.num_steps_per_env=4",
+                "--set", "train.actor.hidden_dims=[8]", "--set", "train.critic.hidden_dims=[8]",
+                "--set", "run.torch_threads=1", "--set", "env.sim.nthread=1", "--reward", "sparse"]
+        assert T.main(["--run-dir", str(runs), *tiny]) == 0
+        monkeypatch.setattr(diagnose_grid, "STRIP_MAX_STEPS", 25)  # 2 episodes of 0.5 s
+        monkeypatch.setattr(diagnose_grid, "STRIP_TIMES_S", (0.1, 0.4, 0.7))
+        argv = ["--runs", str(runs), "--out", str(out), "--episodes", "2", "--strip"]
+        assert diagnose_grid.main(argv) == 0
+        strip = out / "push_door" / "sparse_seed0" / "strip.png"
+        assert f"drew {strip}" in capsys.readouterr().err
+        assert Image.open(strip).size[0] == 3 * 320
+        strip.write_bytes(b"png")  # a strip already there is kept, also with --force
+        assert diagnose_grid.main([*argv, "--force"]) == 0
+        assert strip.read_bytes() == b"png" and "drew" not in capsys.readouterr().err
+        strip.unlink()
+        monkeypatch.setattr(diagnose_grid, "STRIP_TIMES_S", (0.1, 5.0))  # past the 1 s video's end
+        assert diagnose_grid.main(argv) == 1
+        assert "FAILED strip of" in capsys.readouterr().err and not strip.exists()
+
     def test_bad_input(self, tmp_path, capsys):
         import diagnose_grid
 
