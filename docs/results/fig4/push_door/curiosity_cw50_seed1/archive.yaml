@@ -4,4 +4,4 @@ finished: true
 final_success_last10: 0.0
 torch_threads: 1
 mujoco_threads: 1
-checkpoint: model_999.pt
+checkpoint: null
