@@ -1,0 +1,7 @@
+iterations: 2000
+max_iterations: 2000
+finished: true
+final_success_last10: 0.0
+torch_threads: 1
+mujoco_threads: 1
+checkpoint: null
