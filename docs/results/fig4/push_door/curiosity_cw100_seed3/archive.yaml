@@ -1,0 +1,7 @@
+iterations: 243
+max_iterations: 1000
+finished: false
+final_success_last10: 0.0328
+torch_threads: 1
+mujoco_threads: 1
+checkpoint: model_200.pt
